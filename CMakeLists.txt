@@ -77,6 +77,7 @@ fallens_add_test(test_predictors SOURCES tests/test_predictors.cpp LIBS fallens_
 fallens_add_test(test_collision_rule SOURCES tests/test_collision_rule.cpp LIBS fallens_engine LABELS unit)
 fallens_add_test(test_engine SOURCES tests/test_engine.cpp LIBS fallens_engine LABELS unit)
 fallens_add_test(test_event_queue SOURCES tests/test_event_queue.cpp LIBS fallens_engine LABELS unit)
+fallens_add_test(test_neighbour_lists SOURCES tests/test_neighbour_lists.cpp LIBS fallens_engine LABELS unit)
 fallens_add_test(test_stress SOURCES tests/test_stress.cpp LIBS fallens_measurements LABELS stress)
 
 # Studies that print figures (not tests): error against run time for t_c, and feature costs.

@@ -47,7 +47,7 @@ static PaperFigures run_paper(uint64_t seed) {
   const double wall = seconds_since(t0);
   if (!stop.ok()) std::fprintf(stderr, "paper scene stopped: %s\n", stop.message.c_str());
   const auto& c = engine.counters();
-  return {c.collisions() / wall, c.cell_crossings / wall, wall, static_cast<double>(c.collisions()),
+  return {c.collisions() / wall, c.shell_crossings / wall, wall, static_cast<double>(c.collisions()),
           static_cast<double>(engine.bytes())};
 }
 
@@ -87,33 +87,39 @@ int main(int argc, char** argv) {
   int repeat = 3;
   bool sizes = true;
   int64_t max_n = 1000000;
+  int64_t only_n = 0;
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--paper-only")) sizes = false;
     else if (!std::strcmp(argv[a], "--max-n") && a + 1 < argc) max_n = std::atoll(argv[++a]);
+    else if (!std::strcmp(argv[a], "--size") && a + 1 < argc) only_n = std::atoll(argv[++a]);
     else {
-      std::printf("usage: fallens-bench [--repeat R] [--paper-only] [--max-n N]\n"
-                  "Prints engine figures as `name value unit`, medians over R runs.\n");
+      std::printf("usage: fallens-bench [--repeat R] [--paper-only] [--max-n N] [--size N]\n"
+                  "Prints engine figures as `name value unit`, medians over R runs.\n"
+                  "  --size N  only the size series point N (1000, 10000, 100000 or 1000000)\n");
       return std::strcmp(argv[a], "--help") ? 2 : 0;
     }
   }
   std::vector<double> eps, cps, wall;
   PaperFigures last{};
-  for (int r = 0; r < repeat; ++r) {
+  for (int r = 0; r < repeat && only_n == 0; ++r) {
     last = run_paper(1 + r);
     eps.push_back(last.events_per_s);
     cps.push_back(last.cell_crossings_per_s);
     wall.push_back(last.wall_s);
   }
+  if (only_n == 0) {
   std::printf("paper.events_per_s %.4g events/s\n", median(eps));
   std::printf("paper.cell_crossings_per_s %.4g crossings/s\n", median(cps));
   std::printf("paper.wall_s %.4g s\n", median(wall));
   std::printf("paper.events %.6g events\n", last.events);
   std::printf("paper.bytes_per_particle %.4g B\n", last.bytes / 1562.0);
   std::fflush(stdout);
+  }
   if (!sizes) return 0;
   for (int64_t n : {int64_t{1000}, int64_t{10000}, int64_t{100000}, int64_t{1000000}}) {
     if (n > max_n) break;
+    if (only_n != 0 && n != only_n) continue;
     std::vector<double> rate, setup;
     SizeFigures f{};
     for (int r = 0; r < repeat; ++r) {

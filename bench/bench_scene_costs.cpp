@@ -57,10 +57,10 @@ int main(int argc, char** argv) {
       const RunResult res = run_scene(scene);
       const double ev = double(res.pair_collisions + res.wall_collisions + res.piston_collisions);
       rate[name].push_back(ev / res.cpu_seconds);
-      // Collisions plus cell crossings: the work per event differs when the physics does.
-      all_rate[name].push_back((ev + double(res.cell_crossings)) / res.cpu_seconds);
+      // Collisions plus shell crossings: the work per event differs when the physics does.
+      all_rate[name].push_back((ev + double(res.shell_crossings)) / res.cpu_seconds);
       events[name] = ev;
-      crossings[name] = double(res.cell_crossings);
+      crossings[name] = double(res.shell_crossings);
     }
   }
   const auto median = [](std::vector<double> v) {
@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     std::printf("costs.%s.events_per_cpu_s %.4g events/s\n", name.c_str(), m);
     std::printf("costs.%s.events %.6g events\n", name.c_str(), events[name]);
     std::printf("costs.%s.ratio_to_paper %.3f x\n", name.c_str(), m / base);
-    std::printf("costs.%s.cell_crossings %.6g crossings\n", name.c_str(), crossings[name]);
+    std::printf("costs.%s.shell_crossings %.6g crossings\n", name.c_str(), crossings[name]);
     std::printf("costs.%s.collisions_and_crossings_per_cpu_s %.4g events/s\n", name.c_str(), median(all_rate[name]));
   }
   return 0;

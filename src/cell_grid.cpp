@@ -5,12 +5,12 @@
 
 namespace fallens {
 
-CellGrid CellGrid::make(double width, double diameter, double y_lo, double y_hi, int32_t particles,
+CellGrid CellGrid::make(double width, double min_size, double y_lo, double y_hi, int32_t particles,
                         int64_t max_cells) {
   CellGrid g;
-  // Cells a hair wider than d: two particles in contact are then always in neighbouring cells,
-  // even when a centre sits on a cell edge up to round-off.
-  const double min_size = diameter * (1.0 + 1e-9);
+  // Cells a hair wider than asked: two points that close are then always in neighbouring
+  // cells, even when one sits on a cell edge up to round-off.
+  min_size *= 1.0 + 1e-9;
   g.nx = std::max<int32_t>(1, static_cast<int32_t>(std::floor(width / min_size)));
   g.cell_width = width / g.nx;
   g.cell_height = std::max(g.cell_width, min_size);

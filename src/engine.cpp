@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "fallens/collision_rule.hpp"
 #include "fallens/predictors.hpp"
@@ -41,6 +42,8 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       gravity_(scene.gravity),
       width_(scene.width),
       time_unit_(scene.time_unit()),
+      shell_half_width_(kShellHalfWidth * sigma_),
+      neighbours_(static_cast<int32_t>(initial.size())),
       queue_(static_cast<int32_t>(initial.size())) {
   static_assert(sizeof(Body) == 64, "a particle record fills one cache line");
   static_assert(sizeof(PendingEvent) == 16, "events stay small");
@@ -61,11 +64,25 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
   for (int32_t i = 0; i < n; ++i) v_max = std::max(v_max, std::hypot(initial.vx[i], initial.vy[i]));
   const double drop = 0.5 * gravity_ * t_fall * t_fall + v_max * t_fall;
   const double rise = v_max * v_max / (2.0 * std::max(gravity_, 1e-300));
-  grid_ = CellGrid::make(width_, sigma_, -drop - sigma_, y_top + std::min(rise, 100 * sigma_) + 2 * sigma_, n,
+  grid_ = CellGrid::make(width_, sigma_ + 2.0 * shell_half_width_, -drop - sigma_,
+                         y_top + std::min(rise, 100 * sigma_) + 2 * sigma_, n,
                          std::max<int64_t>(4096, 8 * static_cast<int64_t>(n)));
+  shells_.resize(n);
+  frame_.t0 = now_;
   for (int32_t i = 0; i < n; ++i) {
+    shells_[i] = ShellCentre{bodies_[i].x, bodies_[i].y};
     bodies_[i].cell = grid_.cell(grid_.column_of(bodies_[i].x), grid_.row_of(bodies_[i].y));
     grid_.insert(i, bodies_[i].cell);
+  }
+  for (int32_t i = 0; i < n; ++i) {  // the frame starts at rest at y = 0
+    const int32_t cy = bodies_[i].cell / grid_.nx, cx = bodies_[i].cell - cy * grid_.nx;
+    for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
+      for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
+        for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j])
+          if (j > i && shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, sigma_) &&
+              !neighbours_.link(i, j))
+            throw std::invalid_argument("particles " + std::to_string(i) + " and " + std::to_string(j) +
+                                        " start overlapping: a neighbour list is full");
   }
   block_size_ = std::max<int64_t>(10000, 10 * static_cast<int64_t>(n));
   prefetch_ = n >= 20000;  // beyond the caches (a speed hint, no effect on results)
@@ -127,53 +144,48 @@ void Engine::predict(int32_t i) {
   else if (b.vx > 0.0) consider(time_to_plane(width_ - radius_ - b.x, b.vx), kRightWall);
   if (phase_.piston_present) consider(time_to_floor(b.y, b.vy, gravity_, radius_), kPiston);
 
-  const int32_t cy = b.cell / grid_.nx, cx = b.cell - cy * grid_.nx;
-  if (b.vx > 0.0 && cx < grid_.nx - 1) consider(time_to_plane(grid_.column_left(cx + 1) - b.x, b.vx), kCellRight);
-  else if (b.vx < 0.0 && cx > 0) consider(time_to_plane(b.x - grid_.column_left(cx), -b.vx), kCellLeft);
-  // A particle that rises into the row above does so before it can fall out of the bottom.
-  const double up = cy < grid_.ny - 1 ? time_to_ceiling(b.y, b.vy, gravity_, grid_.row_bottom(cy + 1)) : kNever;
-  if (up < kNever) consider(up, kCellUp);
-  else if (cy > 0) consider(time_to_floor(b.y, b.vy, gravity_, grid_.row_bottom(cy)), kCellDown);
+  // Leaving the square shell: a side at x = centre +- h, or the top or bottom at height +- h
+  // above the moving centre, where the height z is a parabola under gravity g - a >= 0 (a rise
+  // that stays below the top comes back down to the bottom).
+  const ShellCentre& shell = shells_[i];
+  const double h = shell_half_width_;
+  if (b.vx > 0.0) consider(time_to_plane(shell.x + h - b.x, b.vx), kShellExit);
+  else if (b.vx < 0.0) consider(time_to_plane(b.x - (shell.x - h), -b.vx), kShellExit);
+  const double z = b.y - (shell.y + frame_.y(b.t)), vz = b.vy - frame_.vy(b.t), gz = gravity_ - frame_.a;
+  const double up = time_to_ceiling(z, vz, gz, h);
+  consider(up < kNever ? up : time_to_floor(z, vz, gz, -h), kShellExit);
 
   const double sigma2 = sigma_ * sigma_;
-  const int32_t* head = grid_.head.data();
-  const int32_t* next = grid_.next.data();
   const Body* bodies = bodies_.data();
-  const int32_t r0 = std::max(cy - 1, 0), r1 = std::min(cy + 1, grid_.ny - 1);
-  const int32_t c0 = std::max(cx - 1, 0), c1 = std::min(cx + 1, grid_.nx - 1);
-  if (prefetch_)
-    for (int32_t r = r0; r <= r1; ++r) __builtin_prefetch(&head[grid_.cell(c0, r)]);
-  for (int32_t r = r0; r <= r1; ++r) {
-    for (int32_t c = c0; c <= c1; ++c) {
-      for (int32_t j = head[grid_.cell(c, r)]; j >= 0; j = next[j]) {
-        if (j == i) continue;
-        const Body& o = bodies[j];
-        // The partner at this particle's time: exact flight from its own last event.
-        const double dt = b.t - o.t;
-        const double rx = b.x - (o.x + o.vx * dt);
-        const double ry = b.y - (o.y + (o.vy - 0.5 * gravity_ * dt) * dt);
-        const double vx = b.vx - o.vx;
-        const double vy = b.vy - (o.vy - gravity_ * dt);
-        const double bb = rx * vx + ry * vy;
-        const double cc = rx * rx + ry * ry - sigma2;
-        // One (mostly taken) branch rejects both separating pairs (b >= 0) and roots that,
-        // being at least c / (2 |b|), cannot beat the earliest so far. Bitwise & keeps it a
-        // single branch instead of a 50:50 one on the sign of b.
-        if (!((bb < 0.0) & (cc < -2.0 * bb * best))) continue;
-        double t;
-        if (cc <= 0.0) {
-          t = 0.0;  // touching by round-off and approaching
-        } else {
-          const double disc = bb * bb - (vx * vx + vy * vy) * cc;
-          if (disc <= 0.0) continue;  // grazing or missing
-          t = cc / (-bb + std::sqrt(disc));
-        }
-        if (t < best) {
-          best = t;
-          partner = j;
-          partner_collisions = o.collisions;
-        }
-      }
+  const int32_t* ids = neighbours_.ids(i);
+  const int32_t count = neighbours_.count(i);
+  for (int32_t k = 0; k < count; ++k) {
+    const int32_t j = ids[k];
+    const Body& o = bodies[j];
+    // The partner at this particle's time: exact flight from its own last event.
+    const double dt = b.t - o.t;
+    const double rx = b.x - (o.x + o.vx * dt);
+    const double ry = b.y - (o.y + (o.vy - 0.5 * gravity_ * dt) * dt);
+    const double vx = b.vx - o.vx;
+    const double vy = b.vy - (o.vy - gravity_ * dt);
+    const double bb = rx * vx + ry * vy;
+    const double cc = rx * rx + ry * ry - sigma2;
+    // One (mostly taken) branch rejects both separating pairs (b >= 0) and roots that,
+    // being at least c / (2 |b|), cannot beat the earliest so far. Bitwise & keeps it a
+    // single branch instead of a 50:50 one on the sign of b.
+    if (!((bb < 0.0) & (cc < -2.0 * bb * best))) continue;
+    double t;
+    if (cc <= 0.0) {
+      t = 0.0;  // touching by round-off and approaching
+    } else {
+      const double disc = bb * bb - (vx * vx + vy * vy) * cc;
+      if (disc <= 0.0) continue;  // grazing or missing
+      t = cc / (-bb + std::sqrt(disc));
+    }
+    if (t < best) {
+      best = t;
+      partner = j;
+      partner_collisions = o.collisions;
     }
   }
   events_[i] = PendingEvent{b.t + best, partner, partner_collisions};
@@ -243,8 +255,9 @@ StopReason Engine::advance_to(double t_stop) {
       if (!collide_boundary<Rough, Observed>(i, e.partner, t, stop)) return stop;
     } else {
       fly(bodies_[i], t);
-      cross_cell(i, e.partner);
+      if (!rebuild_neighbours(i, t, stop)) return stop;
       predict(i);
+      if (counters_.shell_crossings - frame_crossings_ > size()) follow_pile(t);
     }
     if (scene_.stability.max_events > 0 && counters_.collisions() >= scene_.stability.max_events) {
       stop = {RunStatus::kEventLimit, "reached max_events = " + std::to_string(scene_.stability.max_events), t};
@@ -407,17 +420,52 @@ bool Engine::collide_boundary(int32_t i, int32_t kind, double t, StopReason& sto
   return true;
 }
 
-void Engine::cross_cell(int32_t i, int32_t kind) {
+// The particle left its shell: a new shell around where it is, and a new list of the
+// particles whose shells come within sigma of it. Its course is unchanged, so every pending
+// event stays valid; its own is predicted afresh by the caller.
+bool Engine::rebuild_neighbours(int32_t i, double t, StopReason& stop) {
   Body& b = bodies_[i];
-  int32_t cx = b.cell % grid_.nx, cy = b.cell / grid_.nx;
-  if (kind == kCellLeft) --cx;
-  else if (kind == kCellRight) ++cx;
-  else if (kind == kCellDown) --cy;
-  else ++cy;
+  neighbours_.unlink_all(i);
   grid_.remove(i, b.cell);
-  b.cell = grid_.cell(cx, cy);
+  shells_[i] = ShellCentre{b.x, b.y - frame_.y(t)};
+  b.cell = grid_.cell(grid_.column_of(b.x), grid_.row_of(shells_[i].y));
   grid_.insert(i, b.cell);
-  ++counters_.cell_crossings;
+  ++counters_.shell_crossings;
+  const int32_t cy = b.cell / grid_.nx, cx = b.cell - cy * grid_.nx;
+  for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
+    for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
+      for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j]) {
+        if (j == i || !shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, sigma_))
+          continue;
+        if (neighbours_.link(i, j)) continue;
+        // Impossible without overlap (the packing bound in neighbour_lists.hpp).
+        std::ostringstream msg;
+        msg << "particles overlap near particle " << i << " at t = " << t
+            << " s: more than " << kNeighbourSlots << " neighbours";
+        stop = {RunStatus::kOverlap, msg.str(), t};
+        now_ = t;
+        return false;
+      }
+  return true;
+}
+
+// Many particles left their shells since the frame was last set: the pile's fall has changed.
+// The frame takes the mean vertical velocity now and the mean deceleration since then (within
+// [0, g], so shells see a non-negative gravity); its height stays continuous, so every particle
+// is still inside its shell, and every event is predicted afresh under the new motion.
+void Engine::follow_pile(double t) {
+  double sum_vy = 0.0;
+  for (Body& b : bodies_) {
+    fly(b, t);
+    sum_vy += b.vy;
+  }
+  const double mean_vy = sum_vy / size();
+  const double elapsed = t - frame_.t0;
+  const double a = elapsed > 0.0 ? std::clamp((frame_mean_vy_ - mean_vy) / elapsed, 0.0, gravity_) : frame_.a;
+  frame_ = ShellFrame{t, frame_.y(t), mean_vy, a};
+  frame_mean_vy_ = mean_vy;
+  frame_crossings_ = counters_.shell_crossings;
+  for (int32_t i = 0; i < size(); ++i) predict(i);
 }
 
 Snapshot Engine::snapshot(double t) const {
@@ -439,7 +487,7 @@ SnapshotContext Engine::context() const {
 
 size_t Engine::bytes() const {
   return bodies_.capacity() * sizeof(Body) + events_.capacity() * sizeof(PendingEvent) +
-         grid_.bytes() + queue_.bytes();
+         shells_.capacity() * sizeof(ShellCentre) + neighbours_.bytes() + grid_.bytes() + queue_.bytes();
 }
 
 }  // namespace fallens

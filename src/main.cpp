@@ -73,8 +73,8 @@ void print_run_summary(const RunResult& r, const std::string& output) {
   }
   std::printf("energy residual %.3g\nmax overlap     %.3g d\nTC fraction     %.3g\n", r.energy_residual,
               r.max_overlap, r.tc_fraction);
-  std::printf("events          %lld collisions (%lld cell crossings)\nwall time       %.3f s (%.3g events/s)\n",
-              (long long)events, (long long)r.cell_crossings, r.wall_seconds,
+  std::printf("events          %lld collisions (%lld shell crossings)\nwall time       %.3f s (%.3g events/s)\n",
+              (long long)events, (long long)r.shell_crossings, r.wall_seconds,
               r.wall_seconds > 0 ? events / r.wall_seconds : 0.0);
   std::printf("output          %s\n", output.c_str());
 }

@@ -127,7 +127,7 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
   r.pair_collisions = c.pair_collisions;
   r.wall_collisions = c.wall_collisions;
   r.piston_collisions = c.piston_collisions;
-  r.cell_crossings = c.cell_crossings;
+  r.shell_crossings = c.shell_crossings;
   r.stale_events = c.stale_events;
   r.tc_collisions = c.tc_collisions;
   r.tc_fraction = c.collisions() > 0 ? static_cast<double>(c.tc_collisions) / static_cast<double>(c.collisions()) : 0.0;

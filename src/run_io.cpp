@@ -151,7 +151,7 @@ void indicators(Io& io, R& r) {
   io.count("pair_collisions", r.pair_collisions);
   io.count("wall_collisions", r.wall_collisions);
   io.count("piston_collisions", r.piston_collisions);
-  io.count("cell_crossings", r.cell_crossings);
+  io.count("shell_crossings", r.shell_crossings);
   io.count("stale_events", r.stale_events);
   io.count("tc_collisions", r.tc_collisions);
   io.real("tc_fraction", r.tc_fraction);

@@ -39,7 +39,7 @@ inline RunResult minimal_sample_run() {
   r.pair_collisions = 123456789;
   r.wall_collisions = 2345678;
   r.piston_collisions = 34567;
-  r.cell_crossings = 987654;
+  r.shell_crossings = 987654;
   r.stale_events = 4567890;
   r.tc_collisions = 1234;
   r.tc_fraction = 1234.0 / (123456789.0 + 2345678.0 + 34567.0);

@@ -274,3 +274,52 @@ TEST(Engine, OverlapBeyondToleranceStopsWithItsName) {
   EXPECT_EQ(stop.message.rfind("particles 0 and 1 overlap by 0.01 d at t = 0 s (tolerance 1e-06 d)", 0), 0u)
       << stop.message;
 }
+
+// A hot elastic gas makes every particle leave its shell many times: the neighbour lists are
+// rebuilt often, and a contact they missed would let two particles pass through each other.
+// Sampled snapshots check every pair directly.
+TEST(Engine, HotGasRebuildsNeighbourListsWithoutMissingAContact) {
+  Scene s = small_pile(150, 20.2);
+  s.pair = kElasticSmooth;
+  s.left_wall = WallFrictionMap(kElasticSmooth);
+  s.right_wall = WallFrictionMap(kElasticSmooth);
+  s.protocol.v0 = 0.5;  // fast enough to spread the lattice into a gas above the piston
+  s.protocol.remove_piston = false;
+  s.protocol.t_relax = 0.0;
+  s.protocol.t_end = 0.2;
+  struct Gaps : Observer {
+    const Scene& scene;
+    double worst = kNever;
+    explicit Gaps(const Scene& sc) : scene(sc) {}
+    std::vector<double> sample_times() const override {
+      std::vector<double> t;
+      for (int k = 1; k <= 40; ++k) t.push_back(0.005 * k);
+      return t;
+    }
+    void on_sample(const Snapshot& snap, const SnapshotContext&) override {
+      worst = std::min(worst, min_gap_over_d(snap, scene));
+    }
+  } gaps(s);
+  Engine e(s, build_initial_state(s));
+  e.add_observer(gaps);
+  const double e0 = energies(e.snapshot(), e.context()).total();
+  ASSERT_TRUE(e.run().ok());
+  EXPECT_GT(e.counters().shell_crossings, 20 * 150);
+  EXPECT_GT(gaps.worst, -1e-9);
+  EXPECT_LT(e.counters().max_overlap, 1e-9);
+  EXPECT_NEAR(energies(e.snapshot(), e.context()).total() / e0 - 1.0, 0.0, 1e-9);
+}
+
+// The shells follow the pile's mean fall, so a pile falling as a whole rebuilds few lists: a
+// fall of D = g t^2 / 2 with shells fixed in space would cost about N D / h crossings.
+TEST(Engine, ShellsFollowAFallingPile) {
+  Scene s = small_pile(400);
+  s.protocol.t_end = 0.08;
+  Engine e(s, build_initial_state(s));
+  ASSERT_TRUE(e.run().ok());
+  const double fall = 0.5 * s.gravity * 0.08 * 0.08;
+  const double fixed_shells = 400 * fall / (kShellHalfWidth * s.particles.diameter);
+  EXPECT_LT(static_cast<double>(e.counters().shell_crossings), 0.3 * fixed_shells)
+      << e.counters().shell_crossings << " crossings";
+  EXPECT_LT(e.counters().max_overlap, 1e-9);
+}

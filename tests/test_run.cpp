@@ -114,7 +114,7 @@ TEST(RunScene, ProgressReportsChangeNothing) {
   EXPECT_EQ(reports.back().collisions, watched.pair_collisions + watched.wall_collisions + watched.piston_collisions);
   EXPECT_EQ(plain.pair_collisions, watched.pair_collisions);
   EXPECT_EQ(plain.wall_collisions, watched.wall_collisions);
-  EXPECT_EQ(plain.cell_crossings, watched.cell_crossings);
+  EXPECT_EQ(plain.shell_crossings, watched.shell_crossings);
   EXPECT_EQ(plain.stale_events, watched.stale_events);
   EXPECT_EQ(std::memcmp(&plain.v_rms_t0, &watched.v_rms_t0, sizeof(double)), 0);
   EXPECT_TRUE(same_bits(plain.top.h_top, watched.top.h_top));

@@ -52,7 +52,7 @@ void expect_equal(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.pair_collisions, b.pair_collisions);
   EXPECT_EQ(a.wall_collisions, b.wall_collisions);
   EXPECT_EQ(a.piston_collisions, b.piston_collisions);
-  EXPECT_EQ(a.cell_crossings, b.cell_crossings);
+  EXPECT_EQ(a.shell_crossings, b.shell_crossings);
   EXPECT_EQ(a.stale_events, b.stale_events);
   EXPECT_EQ(a.tc_collisions, b.tc_collisions);
   EXPECT_SAME(a, b, tc_fraction);

@@ -1,8 +1,8 @@
 #pragma once
-// Cell lists over the container: nx columns of width >= d across the box and ny rows of height
-// >= d. The lowest row reaches down without bound and the highest row up without bound, so a
-// falling pile never leaves the grid (those rows just hold more particles). Membership is kept
-// by cell-crossing events, not recomputed from positions, so round-off cannot lose a particle.
+// Cell lists over the container: nx columns of width >= a minimum size across the box and ny
+// rows of height >= it. The lowest row reaches down without bound and the highest row up
+// without bound, so a falling pile never leaves the grid (those rows just hold more points).
+// The engine files shell centres here, which move only when a neighbour list is rebuilt.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -16,8 +16,8 @@ struct CellGrid {
   std::vector<int32_t> head;  // first particle of each cell, -1 if empty
   std::vector<int32_t> next, prev;
 
-  // Grid for a box [0, width] with particles of diameter d expected in [y_lo, y_hi].
-  static CellGrid make(double width, double diameter, double y_lo, double y_hi, int32_t particles,
+  // Grid for a box [0, width] with points expected in [y_lo, y_hi] and cells >= min_size.
+  static CellGrid make(double width, double min_size, double y_lo, double y_hi, int32_t particles,
                        int64_t max_cells);
 
   [[nodiscard]] int32_t column_of(double x) const;

@@ -9,6 +9,7 @@
 #include "fallens/cell_grid.hpp"
 #include "fallens/event_queue.hpp"
 #include "fallens/initial_state.hpp"
+#include "fallens/neighbour_lists.hpp"
 #include "fallens/observer.hpp"
 #include "fallens/scene.hpp"
 
@@ -37,7 +38,7 @@ struct EngineCounters {
   int64_t pair_collisions = 0;
   int64_t wall_collisions = 0;    // lateral walls
   int64_t piston_collisions = 0;
-  int64_t cell_crossings = 0;
+  int64_t shell_crossings = 0;   // neighbour-list rebuilds (a particle left its shell)
   int64_t stale_events = 0;       // events found invalid when they came up (lazy invalidation)
   int64_t tc_collisions = 0;      // collisions the TC model made elastic and smooth
   double energy_dissipated = 0.0; // J, summed over collisions
@@ -93,8 +94,18 @@ class Engine {
     uint32_t partner_collisions;  // the partner's counter when this was predicted
   };
   enum EventKind : int32_t {
-    kLeftWall = -1, kRightWall = -2, kPiston = -3,
-    kCellLeft = -4, kCellRight = -5, kCellDown = -6, kCellUp = -7, kNone = -8,
+    kLeftWall = -1, kRightWall = -2, kPiston = -3, kShellExit = -4, kNone = -5,
+  };
+  struct ShellCentre {
+    double x, y;  // y in the shell frame: the centre is at height y + frame_.y(t)
+  };
+  // All shells move together with one vertical motion, chosen to follow the pile's mean fall,
+  // so a pile falling as a whole leaves its shells rarely. A common motion keeps the distances
+  // between shells, and so the neighbour lists, unchanged.
+  struct ShellFrame {
+    double t0 = 0.0, y0 = 0.0, v = 0.0, a = 0.0;  // y(t) = y0 + v (t - t0) - a (t - t0)^2 / 2
+    [[nodiscard]] double y(double t) const { return y0 + (v - 0.5 * a * (t - t0)) * (t - t0); }
+    [[nodiscard]] double vy(double t) const { return v - a * (t - t0); }
   };
   struct Phase {
     ContactCoefficients pair;
@@ -117,7 +128,8 @@ class Engine {
   bool collide_pair(int32_t i, int32_t j, double t, StopReason& stop);
   template <bool Rough, bool Observed>
   bool collide_boundary(int32_t i, int32_t kind, double t, StopReason& stop);
-  void cross_cell(int32_t i, int32_t kind);
+  bool rebuild_neighbours(int32_t i, double t, StopReason& stop);
+  void follow_pile(double t);
   bool watchdog(double t, StopReason& stop);
   template <class Who>
   bool within_overlap_tolerance(double overlap, double t, StopReason& stop, Who who);
@@ -125,11 +137,17 @@ class Engine {
 
   Scene scene_;
   double radius_, sigma_, mass_, inertia_, gravity_, width_, time_unit_;
+  double shell_half_width_;  // h, see neighbour_lists.hpp
   WallFrictionMap relax_wall_{kElasticSmooth};
   Phase phase_{};
   std::vector<Body> bodies_;
   std::vector<PendingEvent> events_;
-  CellGrid grid_;
+  std::vector<ShellCentre> shells_;
+  ShellFrame frame_;
+  double frame_mean_vy_ = 0.0;        // the particles' mean vy when the frame was last set
+  int64_t frame_crossings_ = 0;       // shell crossings when the frame was last set
+  NeighbourLists neighbours_;
+  CellGrid grid_;  // of shell centres, cells >= sigma + 2h: used only to rebuild lists
   EventQueue queue_;
   EngineCounters counters_;
   double now_ = 0.0;

@@ -82,7 +82,7 @@ struct RunResult {
   std::string message;
   double end_time = 0.0;         // s, simulated time reached
   int64_t pair_collisions = 0, wall_collisions = 0, piston_collisions = 0;
-  int64_t cell_crossings = 0, stale_events = 0, tc_collisions = 0;
+  int64_t shell_crossings = 0, stale_events = 0, tc_collisions = 0;
   double tc_fraction = 0.0;      // tc_collisions / collisions
   double max_overlap = 0.0;      // in units of d
   double energy_residual = 0.0;  // from EnergyResult if measured, else NaN
