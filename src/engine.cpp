@@ -42,7 +42,10 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       gravity_(scene.gravity),
       width_(scene.width),
       time_unit_(scene.time_unit()),
+      inv_sigma_(1.0 / sigma_),
+      inv_mass_(1.0 / mass_),
       shell_half_width_(kShellHalfWidth * sigma_),
+      list_sigma_(sigma_ * (1.0 + 1e-9)),
       neighbours_(static_cast<int32_t>(initial.size())),
       queue_(static_cast<int32_t>(initial.size())) {
   static_assert(sizeof(Body) == 64, "a particle record fills one cache line");
@@ -79,7 +82,7 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
     for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
       for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
         for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j])
-          if (j > i && shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, sigma_) &&
+          if (j > i && shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, list_sigma_) &&
               !neighbours_.link(i, j))
             throw std::invalid_argument("particles " + std::to_string(i) + " and " + std::to_string(j) +
                                         " start overlapping: a neighbour list is full");
@@ -140,21 +143,16 @@ void Engine::predict(int32_t i) {
       partner = kind;
     }
   };
-  if (b.vx < 0.0) consider(time_to_plane(b.x - radius_, -b.vx), kLeftWall);
-  else if (b.vx > 0.0) consider(time_to_plane(width_ - radius_ - b.x, b.vx), kRightWall);
-  if (phase_.piston_present) consider(time_to_floor(b.y, b.vy, gravity_, radius_), kPiston);
-
-  // Leaving the square shell: a side at x = centre +- h, or the top or bottom at height +- h
-  // above the moving centre, where the height z is a parabola under gravity g - a >= 0 (a rise
-  // that stays below the top comes back down to the bottom).
+  // Sideways, the nearer of the wall and the shell's side, one linear flight to either.
   const ShellCentre& shell = shells_[i];
   const double h = shell_half_width_;
-  if (b.vx > 0.0) consider(time_to_plane(shell.x + h - b.x, b.vx), kShellExit);
-  else if (b.vx < 0.0) consider(time_to_plane(b.x - (shell.x - h), -b.vx), kShellExit);
-  const double z = b.y - (shell.y + frame_.y(b.t)), vz = b.vy - frame_.vy(b.t), gz = gravity_ - frame_.a;
-  const double up = time_to_ceiling(z, vz, gz, h);
-  consider(up < kNever ? up : time_to_floor(z, vz, gz, -h), kShellExit);
-
+  if (b.vx < 0.0) {
+    const double wall = b.x - radius_, side = b.x - (shell.x - h);
+    consider(time_to_plane(std::min(wall, side), -b.vx), wall <= side ? kLeftWall : kShellExit);
+  } else if (b.vx > 0.0) {
+    const double wall = width_ - radius_ - b.x, side = shell.x + h - b.x;
+    consider(time_to_plane(std::min(wall, side), b.vx), wall <= side ? kRightWall : kShellExit);
+  }
   const double sigma2 = sigma_ * sigma_;
   const Body* bodies = bodies_.data();
   const int32_t* ids = neighbours_.ids(i);
@@ -188,6 +186,19 @@ void Engine::predict(int32_t i) {
       partner_collisions = o.collisions;
     }
   }
+
+  // Vertically, the shell's top or bottom at height +- h above its moving centre, where the
+  // height z is a parabola under gravity g - a >= 0 (a rise that stays below the top comes
+  // back down to the bottom), and the piston. Each root is taken only if the flight can reach
+  // that far before the earliest event so far: rising by at most max(v, 0) t, falling by at
+  // most max(-v, 0) t + g t^2 / 2. The margin in the lists' sigma covers the round-off.
+  const double z = b.y - (shell.y + frame_.y(b.t)), vz = b.vy - frame_.vy(b.t), gz = gravity_ - frame_.a;
+  if (!(std::max(vz, 0.0) * best < h - z && (std::max(-vz, 0.0) + 0.5 * gz * best) * best < h + z)) {
+    const double up = time_to_ceiling(z, vz, gz, h);
+    consider(up < kNever ? up : time_to_floor(z, vz, gz, -h), kShellExit);
+  }
+  if (phase_.piston_present && !((std::max(-b.vy, 0.0) + 0.5 * gravity_ * best) * best < b.y - radius_))
+    consider(time_to_floor(b.y, b.vy, gravity_, radius_), kPiston);
   events_[i] = PendingEvent{b.t + best, partner, partner_collisions};
   queue_.update(i, b.t + best);
 }
@@ -230,16 +241,7 @@ StopReason Engine::advance_to(double t_stop) {
   StopReason stop;
   while (queue_.top_time() <= t_stop) {
     const int32_t i = queue_.top();
-    if (prefetch_) {
-      // Large systems miss cache on every event: start loading the likely next one now.
-      const int32_t k = queue_.runner_up();
-      if (k >= 0) {
-        __builtin_prefetch(&bodies_[k]);
-        __builtin_prefetch(&events_[k]);
-        const int32_t p = events_[i].partner;
-        if (p >= 0) __builtin_prefetch(&bodies_[p]);
-      }
-    }
+    if (prefetch_) prefetch_event_data(i);
     const PendingEvent e = events_[i];
     const double t = e.time;
     if (++block_events_ >= block_size_ && !watchdog(t, stop)) return stop;
@@ -266,6 +268,32 @@ StopReason Engine::advance_to(double t_stop) {
     }
   }
   return stop;
+}
+
+// Large systems miss cache on every event. The likely next event (the runner-up) gets its
+// particle, event, shell and list loading now; this event's list arrived that way one event
+// ago, so the particles on it, and the partner's particle, shell and list, can start loading
+// before the collision needs them.
+void Engine::prefetch_event_data(int32_t i) {
+  const int32_t k = queue_.runner_up();
+  if (k >= 0) {
+    __builtin_prefetch(&bodies_[k]);
+    __builtin_prefetch(&events_[k]);
+    __builtin_prefetch(&shells_[k]);
+    __builtin_prefetch(neighbours_.ids(k));
+  }
+  prefetch_neighbours(i);
+  const int32_t p = events_[i].partner;
+  if (p >= 0) {
+    __builtin_prefetch(&bodies_[p]);
+    __builtin_prefetch(&shells_[p]);
+    __builtin_prefetch(neighbours_.ids(p));
+  }
+}
+
+void Engine::prefetch_neighbours(int32_t i) {
+  const int32_t* ids = neighbours_.ids(i);
+  for (int32_t m = 0, n = neighbours_.count(i); m < n; ++m) __builtin_prefetch(&bodies_[ids[m]]);
 }
 
 bool Engine::watchdog(double t, StopReason& stop) {
@@ -321,8 +349,9 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
   fly(b2, t);
   const double rx = b1.x - b2.x, ry = b1.y - b2.y;
   const double dist = std::sqrt(rx * rx + ry * ry);
-  const double nx = rx / dist, ny = ry / dist;
-  if (!within_overlap_tolerance((sigma_ - dist) / sigma_, t, stop, [&] {
+  const double inv_dist = 1.0 / dist;
+  const double nx = rx * inv_dist, ny = ry * inv_dist;
+  if (!within_overlap_tolerance((sigma_ - dist) * inv_sigma_, t, stop, [&] {
         return "particles " + std::to_string(i) + " and " + std::to_string(j);
       }))
     return false;
@@ -330,13 +359,19 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
   const bool tc = phase_.t_c > 0.0 && (t - b1.t_last_collision < phase_.t_c || t - b2.t_last_collision < phase_.t_c);
   const ContactCoefficients& c = tc ? kElasticSmooth : phase_.pair;
   const ContactBody p1{b1.vx, b1.vy, b1.w, radius_, mass_}, p2{b2.vx, b2.vy, b2.w, radius_, mass_};
-  const double e_before = 0.5 * mass_ * (b1.vx * b1.vx + b1.vy * b1.vy + b2.vx * b2.vx + b2.vy * b2.vy) +
-                          0.5 * inertia_ * (b1.w * b1.w + b2.w * b2.w);
+  // Energy is booked only where it can be lost: an elastic smooth collision keeps it exactly.
+  const bool lossy = !tc && c.dissipative();
+  const auto pair_energy = [&] {
+    return 0.5 * mass_ * (b1.vx * b1.vx + b1.vy * b1.vy + b2.vx * b2.vx + b2.vy * b2.vy) +
+           0.5 * inertia_ * (b1.w * b1.w + b2.w * b2.w);
+  };
+  const double e_before = lossy ? pair_energy() : 0.0;
   const Impulse dp = Rough ? collision_impulse(nx, ny, p1, p2, c) : smooth_collision_impulse(nx, ny, p1, p2, c.eps);
-  b1.vx += dp.px / mass_;
-  b1.vy += dp.py / mass_;
-  b2.vx -= dp.px / mass_;
-  b2.vy -= dp.py / mass_;
+  const double dvx = dp.px * inv_mass_, dvy = dp.py * inv_mass_;
+  b1.vx += dvx;
+  b1.vy += dvy;
+  b2.vx -= dvx;
+  b2.vy -= dvy;
   if constexpr (Rough) {
     const double dw = spin_change(nx, ny, dp, radius_, inertia_);
     b1.w += dw;
@@ -349,8 +384,7 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
     now_ = t;
     return false;
   }
-  const double e_after = 0.5 * mass_ * (b1.vx * b1.vx + b1.vy * b1.vy + b2.vx * b2.vx + b2.vy * b2.vy) +
-                         0.5 * inertia_ * (b1.w * b1.w + b2.w * b2.w);
+  const double e_after = lossy ? pair_energy() : 0.0;
   counters_.energy_dissipated += e_before - e_after;
   ++counters_.pair_collisions;
   counters_.tc_collisions += tc;
@@ -361,6 +395,7 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
     notify(CollisionRecord{t, i, j, dp.px, dp.py, nx, ny, b1.x - radius_ * nx, b1.y - radius_ * ny,
                            e_before - e_after, tc});
   }
+  if (prefetch_) prefetch_neighbours(j);  // its list has arrived by now
   predict(i);
   predict(j);
   return true;
@@ -386,17 +421,19 @@ bool Engine::collide_boundary(int32_t i, int32_t kind, double t, StopReason& sto
     coeff = &phase_.piston;
     partner = Partner::kPiston;
   }
-  if (!within_overlap_tolerance(-gap / sigma_, t, stop,
+  if (!within_overlap_tolerance(-gap * inv_sigma_, t, stop,
                                 [&] { return "particle " + std::to_string(i) + " and a boundary"; }))
     return false;
   const bool tc = phase_.t_c > 0.0 && t - b.t_last_collision < phase_.t_c;
   const ContactCoefficients& c = tc ? kElasticSmooth : *coeff;
   const ContactBody p{b.vx, b.vy, b.w, radius_, mass_};
   constexpr ContactBody wall{0.0, 0.0, 0.0, 0.0, kNever};
-  const double e_before = 0.5 * mass_ * (b.vx * b.vx + b.vy * b.vy) + 0.5 * inertia_ * b.w * b.w;
+  const bool lossy = c.dissipative();
+  const auto energy = [&] { return 0.5 * mass_ * (b.vx * b.vx + b.vy * b.vy) + 0.5 * inertia_ * b.w * b.w; };
+  const double e_before = lossy ? energy() : 0.0;
   const Impulse dp = Rough ? collision_impulse(nx, ny, p, wall, c) : smooth_collision_impulse(nx, ny, p, wall, c.eps);
-  b.vx += dp.px / mass_;
-  b.vy += dp.py / mass_;
+  b.vx += dp.px * inv_mass_;
+  b.vy += dp.py * inv_mass_;
   if constexpr (Rough) b.w += spin_change(nx, ny, dp, radius_, inertia_);
   if (!std::isfinite(b.vx + b.vy + b.w)) {
     std::ostringstream msg;
@@ -405,7 +442,7 @@ bool Engine::collide_boundary(int32_t i, int32_t kind, double t, StopReason& sto
     now_ = t;
     return false;
   }
-  const double e_after = 0.5 * mass_ * (b.vx * b.vx + b.vy * b.vy) + 0.5 * inertia_ * b.w * b.w;
+  const double e_after = lossy ? energy() : 0.0;
   counters_.energy_dissipated += e_before - e_after;
   if (kind == kPiston) ++counters_.piston_collisions;
   else ++counters_.wall_collisions;
@@ -435,7 +472,7 @@ bool Engine::rebuild_neighbours(int32_t i, double t, StopReason& stop) {
   for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
     for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
       for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j]) {
-        if (j == i || !shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, sigma_))
+        if (j == i || !shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, list_sigma_))
           continue;
         if (neighbours_.link(i, j)) continue;
         // Impossible without overlap (the packing bound in neighbour_lists.hpp).

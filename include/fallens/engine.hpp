@@ -131,13 +131,17 @@ class Engine {
   bool rebuild_neighbours(int32_t i, double t, StopReason& stop);
   void follow_pile(double t);
   bool watchdog(double t, StopReason& stop);
+  void prefetch_event_data(int32_t i);
+  void prefetch_neighbours(int32_t i);
   template <class Who>
   bool within_overlap_tolerance(double overlap, double t, StopReason& stop, Who who);
   void notify(const CollisionRecord& record);
 
   Scene scene_;
   double radius_, sigma_, mass_, inertia_, gravity_, width_, time_unit_;
+  double inv_sigma_, inv_mass_;
   double shell_half_width_;  // h, see neighbour_lists.hpp
+  double list_sigma_;        // sigma with a margin of 1e-9 d for round-off at shell sides
   WallFrictionMap relax_wall_{kElasticSmooth};
   Phase phase_{};
   std::vector<Body> bodies_;
