@@ -78,6 +78,10 @@ fallens_add_test(test_collision_rule SOURCES tests/test_collision_rule.cpp LIBS 
 fallens_add_test(test_engine SOURCES tests/test_engine.cpp LIBS fallens_engine LABELS unit)
 fallens_add_test(test_event_queue SOURCES tests/test_event_queue.cpp LIBS fallens_engine LABELS unit)
 fallens_add_test(test_neighbour_lists SOURCES tests/test_neighbour_lists.cpp LIBS fallens_engine LABELS unit)
+fallens_add_test(test_pair_search SOURCES tests/test_pair_search.cpp LIBS fallens_engine LABELS unit)
+if(FALLENS_NATIVE AND TARGET test_pair_search)
+  target_compile_options(test_pair_search PRIVATE -march=native)  # the engine's vector form
+endif()
 fallens_add_test(test_stress SOURCES tests/test_stress.cpp LIBS fallens_measurements LABELS stress)
 
 # Studies that print figures (not tests): error against run time for t_c, and feature costs.

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 
 #include "fallens/collision_rule.hpp"
+#include "fallens/pair_search.hpp"
 #include "fallens/predictors.hpp"
 
 namespace fallens {
@@ -49,6 +51,9 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       neighbours_(static_cast<int32_t>(initial.size())),
       queue_(static_cast<int32_t>(initial.size())) {
   static_assert(sizeof(Body) == 64, "a particle record fills one cache line");
+  static_assert(offsetof(Body, x) == 0 && offsetof(Body, y) == 8 && offsetof(Body, vx) == 16 &&
+                    offsetof(Body, vy) == 24 && offsetof(Body, t) == 32,
+                "pair_search reads x, y, vx, vy, t as the first five doubles");
   static_assert(sizeof(PendingEvent) == 16, "events stay small");
   const auto n = static_cast<int32_t>(initial.size());
   bodies_.resize(n);
@@ -153,38 +158,13 @@ void Engine::predict(int32_t i) {
     const double wall = width_ - radius_ - b.x, side = shell.x + h - b.x;
     consider(time_to_plane(std::min(wall, side), b.vx), wall <= side ? kRightWall : kShellExit);
   }
-  const double sigma2 = sigma_ * sigma_;
-  const Body* bodies = bodies_.data();
   const int32_t* ids = neighbours_.ids(i);
-  const int32_t count = neighbours_.count(i);
-  for (int32_t k = 0; k < count; ++k) {
-    const int32_t j = ids[k];
-    const Body& o = bodies[j];
-    // The partner at this particle's time: exact flight from its own last event.
-    const double dt = b.t - o.t;
-    const double rx = b.x - (o.x + o.vx * dt);
-    const double ry = b.y - (o.y + (o.vy - 0.5 * gravity_ * dt) * dt);
-    const double vx = b.vx - o.vx;
-    const double vy = b.vy - (o.vy - gravity_ * dt);
-    const double bb = rx * vx + ry * vy;
-    const double cc = rx * rx + ry * ry - sigma2;
-    // One (mostly taken) branch rejects both separating pairs (b >= 0) and roots that,
-    // being at least c / (2 |b|), cannot beat the earliest so far. Bitwise & keeps it a
-    // single branch instead of a 50:50 one on the sign of b.
-    if (!((bb < 0.0) & (cc < -2.0 * bb * best))) continue;
-    double t;
-    if (cc <= 0.0) {
-      t = 0.0;  // touching by round-off and approaching
-    } else {
-      const double disc = bb * bb - (vx * vx + vy * vy) * cc;
-      if (disc <= 0.0) continue;  // grazing or missing
-      t = cc / (-bb + std::sqrt(disc));
-    }
-    if (t < best) {
-      best = t;
-      partner = j;
-      partner_collisions = o.collisions;
-    }
+  const int32_t k = earliest_pair_contact(FlightState{b.x, b.y, b.vx, b.vy, b.t}, &bodies_.data()->x,
+                                          sizeof(Body) / sizeof(double), ids, neighbours_.count(i), gravity_,
+                                          sigma_, best);
+  if (k >= 0) {
+    partner = ids[k];
+    partner_collisions = bodies_[partner].collisions;
   }
 
   // Vertically, the shell's top or bottom at height +- h above its moving centre, where the

@@ -1,0 +1,134 @@
+#include "fallens/pair_search.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "fallens/predictors.hpp"
+
+using namespace fallens;
+
+namespace {
+
+constexpr int kStride = 8;  // the engine's particle record: x, y, vx, vy, t, then three more
+
+struct Scene {
+  std::vector<double> records;
+  std::vector<int32_t> ids;
+  FlightState self{};
+};
+
+// A particle at the origin and `count` neighbours around it at distances 1..1.6 (sigma = 1),
+// each with its own time stamp, random velocities, and gravity acting on everyone.
+Scene random_scene(std::mt19937_64& rng, int count, double gravity) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Scene s;
+  s.self = FlightState{0.0, 0.0, 2.0 * u(rng) - 1.0, 2.0 * u(rng) - 1.0, 1.0};
+  s.records.assign(static_cast<size_t>(count + 3) * kStride, -7.0);  // padding must not be read
+  for (int k = 0; k < count; ++k) {
+    const double phi = 2.0 * M_PI * u(rng), r = 1.0 + 0.6 * u(rng);
+    const double t_own = 1.0 - 0.2 * u(rng);  // last event up to 0.2 earlier
+    const double vx = 2.0 * u(rng) - 1.0, vy = 2.0 * u(rng) - 1.0;
+    // Place it at distance r at time 1, then fly it back to its own time.
+    const double dt = 1.0 - t_own;
+    double* o = &s.records[static_cast<size_t>(k + 2) * kStride];
+    o[0] = r * std::cos(phi) - vx * dt;
+    o[1] = r * std::sin(phi) - (vy + 0.5 * gravity * dt) * dt;
+    o[2] = vx;
+    o[3] = vy + gravity * dt;
+    o[4] = t_own;
+    s.ids.push_back(k + 2);
+  }
+  return s;
+}
+
+// The reference: time_to_pair_contact on each candidate at the common time, first minimum wins.
+int32_t brute_force(const Scene& s, double gravity, double& best) {
+  int32_t winner = -1;
+  for (int32_t k = 0; k < static_cast<int32_t>(s.ids.size()); ++k) {
+    const double* o = &s.records[static_cast<size_t>(s.ids[k]) * kStride];
+    const double dt = s.self.t - o[4];
+    const double ox = o[0] + o[2] * dt, oy = o[1] + (o[3] - 0.5 * gravity * dt) * dt;
+    const double t = time_to_pair_contact(s.self.x - ox, s.self.y - oy, s.self.vx - o[2],
+                                          s.self.vy - (o[3] - gravity * dt), 1.0);
+    if (t < best) {
+      best = t;
+      winner = k;
+    }
+  }
+  return winner;
+}
+
+}  // namespace
+
+TEST(PairSearch, ScalarAgreesWithThePairPredictor) {
+  std::mt19937_64 rng(11);
+  int found = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int count = 1 + trial % 15;
+    const Scene s = random_scene(rng, count, 9.81);
+    double best_ref = trial % 3 == 0 ? 0.05 : kNever, best = best_ref;
+    const int32_t ref = brute_force(s, 9.81, best_ref);
+    const int32_t got = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, 9.81, 1.0, best);
+    ASSERT_EQ(got, ref) << "trial " << trial;
+    if (ref >= 0) {
+      ++found;
+      EXPECT_NEAR(best, best_ref, 1e-12 * best_ref + 1e-15) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(found, 5000);  // most trials have a contact to find
+}
+
+TEST(PairSearch, FirstOfEqualTimesWins) {
+  std::mt19937_64 rng(5);
+  Scene s = random_scene(rng, 4, 0.0);
+  s.self.vx = 1.0;
+  s.self.vy = 0.0;
+  // Candidates 1 and 3 are the same particle: equal times, and the earlier entry must win.
+  double* o = &s.records[static_cast<size_t>(s.ids[1]) * kStride];
+  o[0] = 2.0; o[1] = 0.0; o[2] = 0.0; o[3] = 0.0; o[4] = 1.0;
+  s.ids[3] = s.ids[1];
+  for (auto* search : {&earliest_pair_contact_scalar, &earliest_pair_contact}) {
+    double best = kNever;
+    const int32_t k = search(s.self, s.records.data(), kStride, s.ids.data(), 4, 0.0, 1.0, best);
+    EXPECT_EQ(s.ids[k], s.ids[1]);
+    EXPECT_LE(k, 1);
+    EXPECT_LE(best, 1.0);  // head-on from distance 2 at unit speed: contact at t = 1 at the latest
+  }
+}
+
+TEST(PairSearch, TouchingAndApproachingIsNowSeparatingIsNever) {
+  std::vector<double> rec(3 * kStride, 0.0);
+  double* o = &rec[kStride];
+  o[0] = 1.0 - 1e-12;  // overlapping by round-off
+  std::vector<int32_t> ids{1};
+  for (auto* search : {&earliest_pair_contact_scalar, &earliest_pair_contact}) {
+    double best = kNever;
+    EXPECT_EQ(search(FlightState{0, 0, 1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, best), 0);
+    EXPECT_EQ(best, 0.0);
+    best = kNever;
+    EXPECT_EQ(search(FlightState{0, 0, -1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, best), -1);
+    EXPECT_EQ(best, kNever);
+  }
+}
+
+TEST(PairSearch, VectorFormAgreesWithScalar) {
+#if !defined(__AVX512F__)
+  GTEST_SKIP() << "built without AVX-512: the engine uses the scalar form";
+#else
+  std::mt19937_64 rng(23);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int count = 1 + trial % 15;  // one and two blocks of eight, partly filled
+    const Scene s = random_scene(rng, count, trial % 2 ? 9.81 : 0.0);
+    const double g = trial % 2 ? 9.81 : 0.0;
+    double best_s = trial % 4 == 0 ? 0.05 : kNever, best_v = best_s;
+    const int32_t a = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_s);
+    const int32_t b = earliest_pair_contact_avx512(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_v);
+    ASSERT_EQ(a, b) << "trial " << trial;
+    if (a >= 0) EXPECT_NEAR(best_v, best_s, 1e-12 * best_s + 1e-15) << "trial " << trial;
+    else EXPECT_EQ(best_v, best_s);
+  }
+#endif
+}
