@@ -250,25 +250,33 @@ StopReason Engine::advance_to(double t_stop) {
   return stop;
 }
 
-// Large systems miss cache on every event. The likely next event (the runner-up) gets its
-// particle, event, shell and list loading now; this event's list arrived that way one event
-// ago, so the particles on it, and the partner's particle, shell and list, can start loading
-// before the collision needs them.
+// Large systems miss cache on every event, so the data of coming events is fetched in stages,
+// each using what the previous one brought: when a bucket starts draining, the records of its
+// events (the next few, whatever their order); for the likely next event (the runner-up), the
+// particles on its list and its partner's list; for this event, the partner's particles.
 void Engine::prefetch_event_data(int32_t i) {
+  queue_.prefetch_next_bucket();
+  if (queue_.drained_buckets() != prefetched_bucket_) {
+    prefetched_bucket_ = queue_.drained_buckets();
+    for (int32_t m = 0, n = queue_.current_count(); m < n; ++m) {
+      const int32_t k = queue_.current_id(m);
+      __builtin_prefetch(&bodies_[k]);
+      __builtin_prefetch(&events_[k]);
+      __builtin_prefetch(&shells_[k]);
+      __builtin_prefetch(neighbours_.ids(k));
+    }
+  }
   const int32_t k = queue_.runner_up();
   if (k >= 0) {
-    __builtin_prefetch(&bodies_[k]);
-    __builtin_prefetch(&events_[k]);
-    __builtin_prefetch(&shells_[k]);
-    __builtin_prefetch(neighbours_.ids(k));
+    prefetch_neighbours(k);
+    const int32_t q = events_[k].partner;
+    if (q >= 0) {
+      __builtin_prefetch(&bodies_[q]);
+      __builtin_prefetch(neighbours_.ids(q));
+    }
   }
-  prefetch_neighbours(i);
   const int32_t p = events_[i].partner;
-  if (p >= 0) {
-    __builtin_prefetch(&bodies_[p]);
-    __builtin_prefetch(&shells_[p]);
-    __builtin_prefetch(neighbours_.ids(p));
-  }
+  if (p >= 0) prefetch_neighbours(p);
 }
 
 void Engine::prefetch_neighbours(int32_t i) {
@@ -375,7 +383,6 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
     notify(CollisionRecord{t, i, j, dp.px, dp.py, nx, ny, b1.x - radius_ * nx, b1.y - radius_ * ny,
                            e_before - e_after, tc});
   }
-  if (prefetch_) prefetch_neighbours(j);  // its list has arrived by now
   predict(i);
   predict(j);
   return true;

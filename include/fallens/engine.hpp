@@ -158,7 +158,8 @@ class Engine {
   // Watchdog block: events since block_start_time_.
   int64_t block_events_ = 0, block_size_ = 0;
   double block_start_time_ = 0.0;
-  bool prefetch_ = false;  // large systems: prefetch the likely next event's data
+  bool prefetch_ = false;  // large systems: prefetch the coming events' data
+  uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched
   std::vector<Observer*> observers_;
   std::vector<Observer*> collision_observers_;
   std::vector<double> sample_times_;  // merged from observers, ascending

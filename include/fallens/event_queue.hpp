@@ -73,6 +73,29 @@ class EventQueue {
     if (n == 2 || before(heap_[1].time, heap_[1].id, heap_[2].time, heap_[2].id)) return heap_[1].id;
     return heap_[2].id;
   }
+  // The events of the bucket being drained (the next few, in no order) and how many buckets
+  // have been drained so far: hints for prefetching only.
+  [[nodiscard]] uint32_t drained_buckets() const { return drained_; }
+  [[nodiscard]] int32_t current_count() const { return static_cast<int32_t>(heap_.size()); }
+  [[nodiscard]] int32_t current_id(int32_t k) const { return heap_[k].id; }
+  // Walks the next bucket's list a step or two per call, prefetching its nodes, so that the
+  // bucket is in cache when it starts draining (a linked list is otherwise one dependent
+  // cache miss per event in large systems). A hint only: it never changes the queue, and a
+  // node that moved on just ends the walk.
+  void prefetch_next_bucket() {
+    if (!built_) return;
+    if (walk_bucket_ != cur_ + 1) {
+      walk_bucket_ = cur_ + 1;
+      walker_ = heads_[(cur_ + 1) & (nb_ - 1)];
+      if (walker_ >= 0) __builtin_prefetch(&nodes_[walker_]);
+      return;
+    }
+    for (int step = 0; step < 2 && walker_ >= 0; ++step) {
+      const Node& node = nodes_[walker_];
+      walker_ = node.prev == kInHeap || node.prev == kAbsent ? -1 : node.next;
+      if (walker_ >= 0) __builtin_prefetch(&nodes_[walker_]);
+    }
+  }
   [[nodiscard]] size_t bytes() const {
     return nodes_.capacity() * sizeof(Node) + heads_.capacity() * sizeof(int32_t) +
            heap_.capacity() * sizeof(Entry);
@@ -212,6 +235,7 @@ class EventQueue {
       }
       ++cur_;
       ++advances_;
+      ++drained_;
       ++empty_run;
       if ((cur_ & (nb_ - 1)) == 0) redistribute_overflow();
       const int64_t slot = cur_ & (nb_ - 1);
@@ -291,6 +315,9 @@ class EventQueue {
   int64_t total_ = 0;          // events filed (finite times)
   int64_t overflow_seen_ = 0;  // longest overflow list walked since the last retune
   int64_t advances_ = 0, heap_inserts_ = 0, rebuilds_ = 0;
+  uint32_t drained_ = 0;  // wraps; compared for change only
+  int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is
+  int32_t walker_ = -1;
   bool built_ = false;
 };
 
