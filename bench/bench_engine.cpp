@@ -1,7 +1,9 @@
 // fallens-bench: engine speed and memory, printed as `name value unit` lines (not a test).
 //   paper.*  the paper's scene (N = 1562, L = 20.2 d, relaxation 0.05 s then 0.1 s of fall)
 //   size.N.* elastic relaxation on the piston at 80 layers, width scaled to give N
-// Events are collisions (pair, wall, piston); cell crossings are reported on their own.
+// Events are collisions (pair, wall, piston). The engine's other events, particles leaving
+// their neighbour-list shells (what cell crossings were before neighbour lists), are reported
+// on their own as paper.cell_crossings_per_s.
 // Each figure is the median of --repeat runs (default 3).
 #include <algorithm>
 #include <chrono>
@@ -35,7 +37,7 @@ static Scene paper_scene() {
   return s;
 }
 
-struct PaperFigures { double events_per_s, cell_crossings_per_s, wall_s, events, bytes; };
+struct PaperFigures { double events_per_s, shell_crossings_per_s, wall_s, events, bytes; };
 
 static PaperFigures run_paper(uint64_t seed) {
   Scene s = paper_scene();
@@ -102,19 +104,19 @@ int main(int argc, char** argv) {
   }
   std::vector<double> eps, cps, wall;
   PaperFigures last{};
-  for (int r = 0; r < repeat && only_n == 0; ++r) {
-    last = run_paper(1 + r);
-    eps.push_back(last.events_per_s);
-    cps.push_back(last.cell_crossings_per_s);
-    wall.push_back(last.wall_s);
-  }
   if (only_n == 0) {
-  std::printf("paper.events_per_s %.4g events/s\n", median(eps));
-  std::printf("paper.cell_crossings_per_s %.4g crossings/s\n", median(cps));
-  std::printf("paper.wall_s %.4g s\n", median(wall));
-  std::printf("paper.events %.6g events\n", last.events);
-  std::printf("paper.bytes_per_particle %.4g B\n", last.bytes / 1562.0);
-  std::fflush(stdout);
+    for (int r = 0; r < repeat; ++r) {
+      last = run_paper(1 + r);
+      eps.push_back(last.events_per_s);
+      cps.push_back(last.shell_crossings_per_s);
+      wall.push_back(last.wall_s);
+    }
+    std::printf("paper.events_per_s %.4g events/s\n", median(eps));
+    std::printf("paper.cell_crossings_per_s %.4g shell-crossings/s\n", median(cps));
+    std::printf("paper.wall_s %.4g s\n", median(wall));
+    std::printf("paper.events %.6g events\n", last.events);
+    std::printf("paper.bytes_per_particle %.4g B\n", last.bytes / 1562.0);
+    std::fflush(stdout);
   }
   if (!sizes) return 0;
   for (int64_t n : {int64_t{1000}, int64_t{10000}, int64_t{100000}, int64_t{1000000}}) {
