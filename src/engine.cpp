@@ -273,10 +273,14 @@ void Engine::prefetch_event_data(int32_t i) {
     if (q >= 0) {
       __builtin_prefetch(&bodies_[q]);
       __builtin_prefetch(neighbours_.ids(q));
+      queue_.prefetch_node(q);
     }
   }
   const int32_t p = events_[i].partner;
-  if (p >= 0) prefetch_neighbours(p);
+  if (p >= 0) {
+    prefetch_neighbours(p);
+    queue_.prefetch_list_neighbours(p);
+  }
 }
 
 void Engine::prefetch_neighbours(int32_t i) {

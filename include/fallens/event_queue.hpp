@@ -96,6 +96,15 @@ class EventQueue {
       if (walker_ >= 0) __builtin_prefetch(&nodes_[walker_]);
     }
   }
+  // Starts loading the queue's record of `id`, and once that has arrived (a later call) its
+  // list neighbours, which an update of `id` will touch. A hint only.
+  void prefetch_node(int32_t id) const { __builtin_prefetch(&nodes_[id]); }
+  void prefetch_list_neighbours(int32_t id) const {
+    const Node& node = nodes_[id];
+    if (node.prev == kInHeap || node.prev == kAbsent) return;
+    if (node.next >= 0) __builtin_prefetch(&nodes_[node.next]);
+    if (node.prev >= 0) __builtin_prefetch(&nodes_[node.prev]);
+  }
   [[nodiscard]] size_t bytes() const {
     return nodes_.capacity() * sizeof(Node) + heads_.capacity() * sizeof(int32_t) +
            heap_.capacity() * sizeof(Entry);
