@@ -477,11 +477,14 @@ bool Engine::rebuild_neighbours(int32_t i, double t, StopReason& stop) {
   return true;
 }
 
-// Many particles left their shells since the frame was last set: the pile's fall has changed.
-// The frame takes the mean vertical velocity now and the mean deceleration since then (within
-// [0, g], so shells see a non-negative gravity); its height stays continuous, so every particle
-// is still inside its shell, and every event is predicted afresh under the new motion.
+// Many particles left their shells since the frame was last set: the pile's fall may have
+// changed. The frame would take the mean vertical velocity now and the mean deceleration since
+// then (within [0, g], so shells see a non-negative gravity), its height kept continuous so
+// every particle stays inside its shell. Setting it means predicting every event afresh, so it
+// is kept as it is when the new motion would have moved the shells by less than h/10 over the
+// same time: the crossings then come from the particles' own agitation (a gas), not the fall.
 void Engine::follow_pile(double t) {
+  frame_crossings_ = counters_.shell_crossings;
   double sum_vy = 0.0;
   for (Body& b : bodies_) {
     fly(b, t);
@@ -490,9 +493,10 @@ void Engine::follow_pile(double t) {
   const double mean_vy = sum_vy / size();
   const double elapsed = t - frame_.t0;
   const double a = elapsed > 0.0 ? std::clamp((frame_mean_vy_ - mean_vy) / elapsed, 0.0, gravity_) : frame_.a;
+  const double drift = std::fabs(mean_vy - frame_.vy(t)) * elapsed + 0.5 * std::fabs(a - frame_.a) * elapsed * elapsed;
+  if (drift < 0.1 * shell_half_width_) return;
   frame_ = ShellFrame{t, frame_.y(t), mean_vy, a};
   frame_mean_vy_ = mean_vy;
-  frame_crossings_ = counters_.shell_crossings;
   for (int32_t i = 0; i < size(); ++i) predict(i);
 }
 
