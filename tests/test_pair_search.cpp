@@ -61,6 +61,15 @@ int32_t brute_force(const Scene& s, double gravity, double& best) {
   return winner;
 }
 
+// Every form this build has.
+std::vector<decltype(&earliest_pair_contact_scalar)> forms() {
+  std::vector<decltype(&earliest_pair_contact_scalar)> f{&earliest_pair_contact_scalar};
+#if defined(__AVX2__) && defined(__FMA__)
+  f.push_back(&earliest_pair_contact_avx2);
+#endif
+  return f;
+}
+
 }  // namespace
 
 TEST(PairSearch, ScalarAgreesWithThePairPredictor) {
@@ -90,7 +99,7 @@ TEST(PairSearch, FirstOfEqualTimesWins) {
   double* o = &s.records[static_cast<size_t>(s.ids[1]) * kStride];
   o[0] = 2.0; o[1] = 0.0; o[2] = 0.0; o[3] = 0.0; o[4] = 1.0;
   s.ids[3] = s.ids[1];
-  for (auto* search : {&earliest_pair_contact_scalar, &earliest_pair_contact}) {
+  for (auto* search : forms()) {
     double best = kNever;
     const int32_t k = search(s.self, s.records.data(), kStride, s.ids.data(), 4, 0.0, 1.0, best);
     EXPECT_EQ(s.ids[k], s.ids[1]);
@@ -104,7 +113,7 @@ TEST(PairSearch, TouchingAndApproachingIsNowSeparatingIsNever) {
   double* o = &rec[kStride];
   o[0] = 1.0 - 1e-12;  // overlapping by round-off
   std::vector<int32_t> ids{1};
-  for (auto* search : {&earliest_pair_contact_scalar, &earliest_pair_contact}) {
+  for (auto* search : forms()) {
     double best = kNever;
     EXPECT_EQ(search(FlightState{0, 0, 1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, best), 0);
     EXPECT_EQ(best, 0.0);
@@ -114,21 +123,27 @@ TEST(PairSearch, TouchingAndApproachingIsNowSeparatingIsNever) {
   }
 }
 
-TEST(PairSearch, VectorFormAgreesWithScalar) {
-#if !defined(__AVX512F__)
-  GTEST_SKIP() << "built without AVX-512: the engine uses the scalar form";
-#else
+// A vector form against the scalar one on the same random scenes (lists of 1 to 15: one or two
+// blocks, partly filled).
+void expect_same_as_scalar(decltype(&earliest_pair_contact_scalar) vector_form) {
   std::mt19937_64 rng(23);
   for (int trial = 0; trial < 20000; ++trial) {
-    const int count = 1 + trial % 15;  // one and two blocks of eight, partly filled
-    const Scene s = random_scene(rng, count, trial % 2 ? 9.81 : 0.0);
+    const int count = 1 + trial % 15;
     const double g = trial % 2 ? 9.81 : 0.0;
+    const Scene s = random_scene(rng, count, g);
     double best_s = trial % 4 == 0 ? 0.05 : kNever, best_v = best_s;
     const int32_t a = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_s);
-    const int32_t b = earliest_pair_contact_avx512(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_v);
+    const int32_t b = vector_form(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_v);
     ASSERT_EQ(a, b) << "trial " << trial;
     if (a >= 0) EXPECT_NEAR(best_v, best_s, 1e-12 * best_s + 1e-15) << "trial " << trial;
     else EXPECT_EQ(best_v, best_s);
   }
+}
+
+TEST(PairSearch, Avx2FormAgreesWithScalar) {
+#if !(defined(__AVX2__) && defined(__FMA__))
+  GTEST_SKIP() << "built without AVX2 and FMA";
+#else
+  expect_same_as_scalar(&earliest_pair_contact_avx2);
 #endif
 }

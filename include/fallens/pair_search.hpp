@@ -5,12 +5,14 @@
 // time_to_pair_contact) and the earliest root below `best` wins; on equal times the earlier
 // entry of the list wins. Particles are read from an array of records of `stride` doubles
 // whose first five are x, y, vx, vy and the record's own time t.
-// Two forms with the same result: a scalar loop that rejects most candidates before the square
-// root, and on AVX-512 machines eight candidates at a time with no branch per candidate.
+// Two forms with the same result, chosen at compile time: a scalar loop that rejects most
+// candidates before the square root, and on AVX2 machines four candidates at a time with no
+// branch per candidate. (An AVX-512 form with gathers, eight at a time, measured no faster
+// here: a list holds about six.)
 #include <cmath>
 #include <cstdint>
 
-#if defined(__AVX512F__)
+#if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>
 #endif
 
@@ -54,51 +56,59 @@ inline int32_t earliest_pair_contact_scalar(const FlightState& b, const double* 
   return winner;
 }
 
-#if defined(__AVX512F__)
-// GCC 12's own AVX-512 headers start some intrinsics from _mm512_undefined_pd(), which its
+#if defined(__AVX2__) && defined(__FMA__)
+// GCC 12's own AVX headers start some intrinsics from an undefined vector, which its
 // -Wmaybe-uninitialized then reports at every use (GCC bug 105593); nothing here is undefined.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline int32_t earliest_pair_contact_avx512(const FlightState& b, const double* records, int stride,
-                                            const int32_t* ids, int32_t count, double gravity,
-                                            double sigma, double& best) {
-  const __m512d bx = _mm512_set1_pd(b.x), by = _mm512_set1_pd(b.y);
-  const __m512d bvx = _mm512_set1_pd(b.vx), bvy = _mm512_set1_pd(b.vy), bt = _mm512_set1_pd(b.t);
-  const __m512d g = _mm512_set1_pd(gravity), half_g = _mm512_set1_pd(0.5 * gravity);
-  const __m512d sigma2 = _mm512_set1_pd(sigma * sigma), zero = _mm512_setzero_pd();
-  const __m512d never = _mm512_set1_pd(INFINITY);
-  const __m256i scale = _mm256_set1_epi32(stride);
+inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* records, int stride,
+                                          const int32_t* ids, int32_t count, double gravity,
+                                          double sigma, double& best) {
+  const __m256d bx = _mm256_set1_pd(b.x), by = _mm256_set1_pd(b.y);
+  const __m256d bvx = _mm256_set1_pd(b.vx), bvy = _mm256_set1_pd(b.vy), bt = _mm256_set1_pd(b.t);
+  const __m256d g = _mm256_set1_pd(gravity), half_g = _mm256_set1_pd(0.5 * gravity);
+  const __m256d sigma2 = _mm256_set1_pd(sigma * sigma), zero = _mm256_setzero_pd();
+  const __m256d never = _mm256_set1_pd(INFINITY);
+  const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
   int32_t winner = -1;
-  for (int32_t k = 0; k < count; k += 8) {
-    const int32_t left = count - k;
-    const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
-    const __m256i at = _mm256_mullo_epi32(_mm256_maskz_loadu_epi32(live, ids + k), scale);
-    const __m512d ox = _mm512_mask_i32gather_pd(zero, live, at, records + 0, 8);
-    const __m512d oy = _mm512_mask_i32gather_pd(zero, live, at, records + 1, 8);
-    const __m512d ovx = _mm512_mask_i32gather_pd(zero, live, at, records + 2, 8);
-    const __m512d ovy = _mm512_mask_i32gather_pd(zero, live, at, records + 3, 8);
-    const __m512d ot = _mm512_mask_i32gather_pd(zero, live, at, records + 4, 8);
-    const __m512d dt = _mm512_sub_pd(bt, ot);
-    const __m512d rx = _mm512_sub_pd(bx, _mm512_fmadd_pd(ovx, dt, ox));
-    const __m512d ry = _mm512_sub_pd(by, _mm512_fmadd_pd(_mm512_fnmadd_pd(half_g, dt, ovy), dt, oy));
-    const __m512d vx = _mm512_sub_pd(bvx, ovx);
-    const __m512d vy = _mm512_sub_pd(bvy, _mm512_fnmadd_pd(g, dt, ovy));
-    const __m512d bb = _mm512_fmadd_pd(rx, vx, _mm512_mul_pd(ry, vy));
-    const __m512d cc = _mm512_fmsub_pd(rx, rx, _mm512_fnmadd_pd(ry, ry, sigma2));
-    const __m512d v2 = _mm512_fmadd_pd(vx, vx, _mm512_mul_pd(vy, vy));
-    const __m512d disc = _mm512_fmsub_pd(bb, bb, _mm512_mul_pd(v2, cc));
-    const __mmask8 approaching = _mm512_mask_cmp_pd_mask(live, bb, zero, _CMP_LT_OQ);
-    const __mmask8 touching = _mm512_mask_cmp_pd_mask(approaching, cc, zero, _CMP_LE_OQ);
-    const __mmask8 hitting = _mm512_mask_cmp_pd_mask(approaching & ~touching, disc, zero, _CMP_GT_OQ);
-    // Roots only where they exist; elsewhere the lanes hold 0 (touching) or never.
-    const __m512d root = _mm512_maskz_div_pd(
-        hitting, cc, _mm512_sub_pd(_mm512_sqrt_pd(_mm512_max_pd(disc, zero)), bb));
-    const __m512d t = _mm512_mask_blend_pd(hitting | touching, never, root);
-    const double t_min = _mm512_reduce_min_pd(t);
+  for (int32_t k = 0; k < count; k += 4) {
+    // Lanes past the end read this block's first candidate again and are masked out.
+    const __m128i in_range = _mm_cmplt_epi32(lane, _mm_set1_epi32(count - k));
+    const __m256d live = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(in_range));
+    // Each record's x, y, vx, vy are one 32-byte load; four of them transposed give the four
+    // coordinates across the lanes (AVX2 gathers are slower than this on current CPUs).
+    const double* r[4];
+    for (int32_t m = 0; m < 4; ++m) r[m] = records + static_cast<int64_t>(ids[k + m < count ? k + m : k]) * stride;
+    const __m256d q0 = _mm256_loadu_pd(r[0]), q1 = _mm256_loadu_pd(r[1]);
+    const __m256d q2 = _mm256_loadu_pd(r[2]), q3 = _mm256_loadu_pd(r[3]);
+    const __m256d lo01 = _mm256_unpacklo_pd(q0, q1), hi01 = _mm256_unpackhi_pd(q0, q1);  // x0 x1 vx0 vx1 | y0 y1 vy0 vy1
+    const __m256d lo23 = _mm256_unpacklo_pd(q2, q3), hi23 = _mm256_unpackhi_pd(q2, q3);
+    const __m256d ox = _mm256_permute2f128_pd(lo01, lo23, 0x20), ovx = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+    const __m256d oy = _mm256_permute2f128_pd(hi01, hi23, 0x20), ovy = _mm256_permute2f128_pd(hi01, hi23, 0x31);
+    const __m256d ot = _mm256_setr_pd(r[0][4], r[1][4], r[2][4], r[3][4]);
+    const __m256d dt = _mm256_sub_pd(bt, ot);
+    const __m256d rx = _mm256_sub_pd(bx, _mm256_fmadd_pd(ovx, dt, ox));
+    const __m256d ry = _mm256_sub_pd(by, _mm256_fmadd_pd(_mm256_fnmadd_pd(half_g, dt, ovy), dt, oy));
+    const __m256d vx = _mm256_sub_pd(bvx, ovx);
+    const __m256d vy = _mm256_sub_pd(bvy, _mm256_fnmadd_pd(g, dt, ovy));
+    const __m256d bb = _mm256_fmadd_pd(rx, vx, _mm256_mul_pd(ry, vy));
+    const __m256d cc = _mm256_fmsub_pd(rx, rx, _mm256_fnmadd_pd(ry, ry, sigma2));
+    const __m256d v2 = _mm256_fmadd_pd(vx, vx, _mm256_mul_pd(vy, vy));
+    const __m256d disc = _mm256_fmsub_pd(bb, bb, _mm256_mul_pd(v2, cc));
+    const __m256d approaching = _mm256_and_pd(live, _mm256_cmp_pd(bb, zero, _CMP_LT_OQ));
+    const __m256d touching = _mm256_and_pd(approaching, _mm256_cmp_pd(cc, zero, _CMP_LE_OQ));
+    const __m256d hitting = _mm256_andnot_pd(touching, _mm256_and_pd(approaching, _mm256_cmp_pd(disc, zero, _CMP_GT_OQ)));
+    const __m256d root = _mm256_div_pd(cc, _mm256_sub_pd(_mm256_sqrt_pd(_mm256_max_pd(disc, zero)), bb));
+    const __m256d t = _mm256_blendv_pd(_mm256_blendv_pd(never, zero, touching), root, hitting);
+    // The minimum over the four lanes, then the first lane holding it.
+    const __m256d swapped = _mm256_permute4x64_pd(t, 0b01001110);
+    const __m256d m2 = _mm256_min_pd(t, swapped);
+    const __m256d m1 = _mm256_min_pd(m2, _mm256_permute_pd(m2, 0b0101));
+    const double t_min = _mm256_cvtsd_f64(m1);
     if (t_min < best) {
       best = t_min;
-      const __mmask8 at_min = _mm512_cmp_pd_mask(t, _mm512_set1_pd(t_min), _CMP_EQ_OQ);
-      winner = k + static_cast<int32_t>(__builtin_ctz(static_cast<unsigned>(at_min)));
+      const int at_min = _mm256_movemask_pd(_mm256_cmp_pd(t, m1, _CMP_EQ_OQ));
+      winner = k + __builtin_ctz(static_cast<unsigned>(at_min));
     }
   }
   return winner;
@@ -109,8 +119,8 @@ inline int32_t earliest_pair_contact_avx512(const FlightState& b, const double* 
 inline int32_t earliest_pair_contact(const FlightState& b, const double* records, int stride,
                                      const int32_t* ids, int32_t count, double gravity, double sigma,
                                      double& best) {
-#if defined(__AVX512F__)
-  return earliest_pair_contact_avx512(b, records, stride, ids, count, gravity, sigma, best);
+#if defined(__AVX2__) && defined(__FMA__)
+  return earliest_pair_contact_avx2(b, records, stride, ids, count, gravity, sigma, best);
 #else
   return earliest_pair_contact_scalar(b, records, stride, ids, count, gravity, sigma, best);
 #endif
