@@ -241,6 +241,7 @@ StopReason Engine::advance_to(double t_stop) {
       predict(i);
       if (counters_.shell_crossings - frame_crossings_ > size()) follow_pile(t);
     }
+    if (prefetch_) queue_.prefetch_next_bucket();  // its second step this event
     if (scene_.stability.max_events > 0 && counters_.collisions() >= scene_.stability.max_events) {
       stop = {RunStatus::kEventLimit, "reached max_events = " + std::to_string(scene_.stability.max_events), t};
       now_ = t;

@@ -78,10 +78,10 @@ class EventQueue {
   [[nodiscard]] uint32_t drained_buckets() const { return drained_; }
   [[nodiscard]] int32_t current_count() const { return static_cast<int32_t>(heap_.size()); }
   [[nodiscard]] int32_t current_id(int32_t k) const { return heap_[k].id; }
-  // Walks the next bucket's list a step or two per call, prefetching its nodes, so that the
+  // Walks the next bucket's list one step per call, prefetching the node after, so that the
   // bucket is in cache when it starts draining (a linked list is otherwise one dependent
-  // cache miss per event in large systems). A hint only: it never changes the queue, and a
-  // node that moved on just ends the walk.
+  // cache miss per event in large systems); calls spaced by some work find each node arrived.
+  // A hint only: it never changes the queue, and a node that moved on just ends the walk.
   void prefetch_next_bucket() {
     if (!built_) return;
     if (walk_bucket_ != cur_ + 1) {
@@ -90,11 +90,10 @@ class EventQueue {
       if (walker_ >= 0) __builtin_prefetch(&nodes_[walker_]);
       return;
     }
-    for (int step = 0; step < 2 && walker_ >= 0; ++step) {
-      const Node& node = nodes_[walker_];
-      walker_ = node.prev == kInHeap || node.prev == kAbsent ? -1 : node.next;
-      if (walker_ >= 0) __builtin_prefetch(&nodes_[walker_]);
-    }
+    if (walker_ < 0) return;
+    const Node& node = nodes_[walker_];
+    walker_ = node.prev == kInHeap || node.prev == kAbsent ? -1 : node.next;
+    if (walker_ >= 0) __builtin_prefetch(&nodes_[walker_]);
   }
   // Starts loading the queue's record of `id`, and once that has arrived (a later call) its
   // list neighbours, which an update of `id` will touch. A hint only.
