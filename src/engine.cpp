@@ -75,22 +75,16 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
   grid_ = CellGrid::make(width_, sigma_ + 2.0 * shell_half_width_, -drop - sigma_,
                          y_top + std::min(rise, 100 * sigma_) + 2 * sigma_, n,
                          std::max<int64_t>(4096, 8 * static_cast<int64_t>(n)));
+  // Every particle starts at the centre of its shell; the shell frame starts at rest at 0.
   shells_.resize(n);
   frame_.t0 = now_;
   for (int32_t i = 0; i < n; ++i) {
     shells_[i] = ShellCentre{bodies_[i].x, bodies_[i].y};
     bodies_[i].cell = grid_.cell(grid_.column_of(bodies_[i].x), grid_.row_of(bodies_[i].y));
     grid_.insert(i, bodies_[i].cell);
-  }
-  for (int32_t i = 0; i < n; ++i) {  // the frame starts at rest at y = 0
-    const int32_t cy = bodies_[i].cell / grid_.nx, cx = bodies_[i].cell - cy * grid_.nx;
-    for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
-      for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
-        for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j])
-          if (j > i && shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, list_sigma_) &&
-              !neighbours_.link(i, j))
-            throw std::invalid_argument("particles " + std::to_string(i) + " and " + std::to_string(j) +
-                                        " start overlapping: a neighbour list is full");
+    if (link_neighbours(i) >= 0)
+      throw std::invalid_argument("particle " + std::to_string(i) + " starts overlapping others: more than " +
+                                  std::to_string(kNeighbourSlots) + " neighbours");
   }
   block_size_ = std::max<int64_t>(10000, 10 * static_cast<int64_t>(n));
   prefetch_ = n >= 20000;  // beyond the caches (a speed hint, no effect on results)
@@ -460,22 +454,29 @@ bool Engine::rebuild_neighbours(int32_t i, double t, StopReason& stop) {
   b.cell = grid_.cell(grid_.column_of(b.x), grid_.row_of(shells_[i].y));
   grid_.insert(i, b.cell);
   ++counters_.shell_crossings;
-  const int32_t cy = b.cell / grid_.nx, cx = b.cell - cy * grid_.nx;
+  if (link_neighbours(i) < 0) return true;
+  // Impossible without overlap (the packing bound in neighbour_lists.hpp).
+  std::ostringstream msg;
+  msg << "particles overlap near particle " << i << " at t = " << t << " s: more than " << kNeighbourSlots
+      << " neighbours";
+  stop = {RunStatus::kOverlap, msg.str(), t};
+  now_ = t;
+  return false;
+}
+
+// Links particle i with every particle filed in the grid whose shell comes within sigma of its
+// own (cells are >= sigma + 2h, so the 3x3 block around its cell holds them all). Returns -1,
+// or a particle that found a list full.
+int32_t Engine::link_neighbours(int32_t i) {
+  const ShellCentre& own = shells_[i];
+  const int32_t cy = bodies_[i].cell / grid_.nx, cx = bodies_[i].cell - cy * grid_.nx;
   for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
     for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
-      for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j]) {
-        if (j == i || !shells_within(shells_[j].x - shells_[i].x, shells_[j].y - shells_[i].y, shell_half_width_, list_sigma_))
-          continue;
-        if (neighbours_.link(i, j)) continue;
-        // Impossible without overlap (the packing bound in neighbour_lists.hpp).
-        std::ostringstream msg;
-        msg << "particles overlap near particle " << i << " at t = " << t
-            << " s: more than " << kNeighbourSlots << " neighbours";
-        stop = {RunStatus::kOverlap, msg.str(), t};
-        now_ = t;
-        return false;
-      }
-  return true;
+      for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j])
+        if (j != i && shells_within(shells_[j].x - own.x, shells_[j].y - own.y, shell_half_width_, list_sigma_) &&
+            !neighbours_.link(i, j))
+          return j;
+  return -1;
 }
 
 // Many particles left their shells since the frame was last set: the pile's fall may have

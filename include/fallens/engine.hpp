@@ -129,6 +129,7 @@ class Engine {
   template <bool Rough, bool Observed>
   bool collide_boundary(int32_t i, int32_t kind, double t, StopReason& stop);
   bool rebuild_neighbours(int32_t i, double t, StopReason& stop);
+  int32_t link_neighbours(int32_t i);
   void follow_pile(double t);
   bool watchdog(double t, StopReason& stop);
   void prefetch_event_data(int32_t i);
