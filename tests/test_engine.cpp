@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "fallens/initial_state.hpp"
 
@@ -322,4 +323,24 @@ TEST(Engine, ShellsFollowAFallingPile) {
   EXPECT_LT(static_cast<double>(e.counters().shell_crossings), 0.3 * fixed_shells)
       << e.counters().shell_crossings << " crossings";
   EXPECT_LT(e.counters().max_overlap, 1e-9);
+}
+
+// Overlapping particles are refused before any event: more of them near one place than the
+// packing bound allows fills a neighbour list, and the constructor names the particle.
+TEST(Engine, OverlappingInitialStateIsRefused) {
+  Scene s = small_pile(17);
+  ParticleArrays p;
+  for (int k = 0; k < 17; ++k) {
+    p.x.push_back(0.005);
+    p.y.push_back(0.005);
+    p.vx.push_back(0.0);
+    p.vy.push_back(0.0);
+    p.w.push_back(0.0);
+  }
+  try {
+    Engine e(s, p);
+    FAIL() << "accepted 17 particles at one point";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_STREQ(error.what(), "particle 16 starts overlapping others: more than 15 neighbours");
+  }
 }
