@@ -494,11 +494,10 @@ void Engine::follow_pile(double t) {
   }
   const double mean_vy = sum_vy / size();
   const double elapsed = t - frame_.t0;
-  const double a = elapsed > 0.0 ? std::clamp((frame_mean_vy_ - mean_vy) / elapsed, 0.0, std::max(gravity_, 0.0)) : frame_.a;
+  const double a = elapsed > 0.0 ? std::clamp((frame_.v - mean_vy) / elapsed, 0.0, std::max(gravity_, 0.0)) : frame_.a;
   const double drift = std::fabs(mean_vy - frame_.vy(t)) * elapsed + 0.5 * std::fabs(a - frame_.a) * elapsed * elapsed;
   if (drift < 0.1 * shell_half_width_) return;
   frame_ = ShellFrame{t, frame_.y(t), mean_vy, a};
-  frame_mean_vy_ = mean_vy;
   for (int32_t i = 0; i < size(); ++i) predict(i);
 }
 

@@ -23,8 +23,6 @@ struct CellGrid {
   [[nodiscard]] int32_t column_of(double x) const;
   [[nodiscard]] int32_t row_of(double y) const;
   [[nodiscard]] int32_t cell(int32_t column, int32_t row) const { return row * nx + column; }
-  [[nodiscard]] double column_left(int32_t c) const { return c * cell_width; }
-  [[nodiscard]] double row_bottom(int32_t r) const { return y_min + r * cell_height; }
 
   void insert(int32_t i, int32_t c) {
     prev[i] = -1;

@@ -103,7 +103,8 @@ class Engine {
   // so a pile falling as a whole leaves its shells rarely. A common motion keeps the distances
   // between shells, and so the neighbour lists, unchanged.
   struct ShellFrame {
-    double t0 = 0.0, y0 = 0.0, v = 0.0, a = 0.0;  // y(t) = y0 + v (t - t0) - a (t - t0)^2 / 2
+    // y(t) = y0 + v (t - t0) - a (t - t0)^2 / 2; v is the particles' mean vy when it was set.
+    double t0 = 0.0, y0 = 0.0, v = 0.0, a = 0.0;
     [[nodiscard]] double y(double t) const { return y0 + (v - 0.5 * a * (t - t0)) * (t - t0); }
     [[nodiscard]] double vy(double t) const { return v - a * (t - t0); }
   };
@@ -149,7 +150,6 @@ class Engine {
   std::vector<PendingEvent> events_;
   std::vector<ShellCentre> shells_;
   ShellFrame frame_;
-  double frame_mean_vy_ = 0.0;        // the particles' mean vy when the frame was last set
   int64_t frame_crossings_ = 0;       // shell crossings when the frame was last set
   NeighbourLists neighbours_;
   CellGrid grid_;  // of shell centres, cells >= sigma + 2h: used only to rebuild lists
