@@ -54,10 +54,9 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
   static_assert(offsetof(Body, x) == 0 && offsetof(Body, y) == 8 && offsetof(Body, vx) == 16 &&
                     offsetof(Body, vy) == 24 && offsetof(Body, t) == 32,
                 "pair_search reads x, y, vx, vy, t as the first five doubles");
-  static_assert(sizeof(PendingEvent) == 16, "events stay small");
+  static_assert(sizeof(EventQueue<PendingEvent>::Event) == 16, "events stay small");
   const auto n = static_cast<int32_t>(initial.size());
   bodies_.resize(n);
-  events_.assign(n, PendingEvent{kNever, kNone, 0});
   now_ = scene.protocol.t_relax > 0.0 ? -scene.protocol.t_relax : 0.0;
   double y_top = 0.0;
   for (int32_t i = 0; i < n; ++i) {
@@ -173,8 +172,7 @@ void Engine::predict(int32_t i) {
   }
   if (phase_.piston_present && !((std::max(-b.vy, 0.0) + 0.5 * gravity_ * best) * best < b.y - radius_))
     consider(time_to_floor(b.y, b.vy, gravity_, radius_), kPiston);
-  events_[i] = PendingEvent{b.t + best, partner, partner_collisions};
-  queue_.update(i, b.t + best);
+  queue_.update(i, b.t + best, PendingEvent{partner, partner_collisions});
 }
 
 StopReason Engine::run_until(double t_target) {
@@ -215,9 +213,9 @@ StopReason Engine::advance_to(double t_stop) {
   StopReason stop;
   while (queue_.top_time() <= t_stop) {
     const int32_t i = queue_.top();
-    if (prefetch_) prefetch_event_data(i);
-    const PendingEvent e = events_[i];
-    const double t = e.time;
+    if (prefetch_) prefetch_event_data();
+    const double t = queue_.event(i).time;
+    const PendingEvent e = queue_.event(i).what;
     if (++block_events_ >= block_size_ && !watchdog(t, stop)) return stop;
     if (e.partner >= 0) {
       if (bodies_[e.partner].collisions != e.partner_collisions) {
@@ -246,35 +244,31 @@ StopReason Engine::advance_to(double t_stop) {
 }
 
 // Large systems miss cache on every event, so the data of coming events is fetched in stages,
-// each using what the previous one brought: when a bucket starts draining, the records of its
-// events (the next few, whatever their order); for the likely next event (the runner-up), the
-// particles on its list and its partner's list; for this event, the partner's particles.
-void Engine::prefetch_event_data(int32_t i) {
+// each using what the previous one brought: while the bucket ahead is walked, its events (the
+// queue's records); when it starts draining, the particles, shells and lists of its events and
+// of their partners; for the likely next event (the runner-up), the particles on its list and
+// on its partner's list.
+void Engine::prefetch_event_data() {
   queue_.prefetch_next_bucket();
   if (queue_.drained_buckets() != prefetched_bucket_) {
     prefetched_bucket_ = queue_.drained_buckets();
     for (int32_t m = 0, n = queue_.current_count(); m < n; ++m) {
       const int32_t k = queue_.current_id(m);
       __builtin_prefetch(&bodies_[k]);
-      __builtin_prefetch(&events_[k]);
       __builtin_prefetch(&shells_[k]);
       __builtin_prefetch(neighbours_.ids(k));
+      const int32_t q = queue_.event(k).what.partner;
+      if (q >= 0) {
+        __builtin_prefetch(&bodies_[q]);
+        __builtin_prefetch(neighbours_.ids(q));
+      }
     }
   }
   const int32_t k = queue_.runner_up();
   if (k >= 0) {
     prefetch_neighbours(k);
-    const int32_t q = events_[k].partner;
-    if (q >= 0) {
-      __builtin_prefetch(&bodies_[q]);
-      __builtin_prefetch(neighbours_.ids(q));
-      queue_.prefetch_node(q);
-    }
-  }
-  const int32_t p = events_[i].partner;
-  if (p >= 0) {
-    prefetch_neighbours(p);
-    queue_.prefetch_list_neighbours(p);
+    const int32_t q = queue_.event(k).what.partner;
+    if (q >= 0) prefetch_neighbours(q);
   }
 }
 
@@ -519,7 +513,7 @@ SnapshotContext Engine::context() const {
 }
 
 size_t Engine::bytes() const {
-  return bodies_.capacity() * sizeof(Body) + events_.capacity() * sizeof(PendingEvent) +
+  return bodies_.capacity() * sizeof(Body) +
          shells_.capacity() * sizeof(ShellCentre) + neighbours_.bytes() + grid_.bytes() + queue_.bytes();
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -29,7 +30,7 @@ void exercise(int32_t n, uint64_t seed, int64_t steps, double quantum, double fa
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::exponential_distribution<double> ex(1.0);
-  EventQueue q(n);
+  EventQueue<> q(n);
   Reference ref(n);
   const auto quantise = [&](double t) { return quantum > 0.0 ? std::ceil(t / quantum) * quantum : t; };
   const auto set = [&](int32_t id, double t) {
@@ -68,7 +69,7 @@ void exercise(int32_t n, uint64_t seed, int64_t steps, double quantum, double fa
 }  // namespace
 
 TEST(EventQueue, EmptyQueueReportsNever) {
-  EventQueue q(4);
+  EventQueue<> q(4);
   EXPECT_EQ(q.top_time(), kNever);
   q.update(2, 1.5);
   EXPECT_EQ(q.top_time(), 1.5);
@@ -78,7 +79,7 @@ TEST(EventQueue, EmptyQueueReportsNever) {
 }
 
 TEST(EventQueue, TiesGoToTheLowerId) {
-  EventQueue q(8);
+  EventQueue<> q(8);
   for (int32_t i = 7; i >= 0; --i) q.update(i, 3.0);
   for (int32_t i = 0; i < 8; ++i) {
     ASSERT_EQ(q.top(), i);
@@ -90,7 +91,7 @@ TEST(EventQueue, TiesGoToTheLowerId) {
 }
 
 TEST(EventQueue, SingleParticleBouncesForever) {
-  EventQueue q(1);
+  EventQueue<> q(1);
   double t = 0.0;
   for (int k = 0; k < 10000; ++k) {
     q.update(0, t);
@@ -104,3 +105,55 @@ TEST(EventQueue, MatchesBruteForceSmall) { exercise(7, 1, 20000, 0.0, 0.0); }
 TEST(EventQueue, MatchesBruteForceWithTies) { exercise(300, 2, 100000, 0.01, 0.0); }
 TEST(EventQueue, MatchesBruteForceWithFarEvents) { exercise(1000, 3, 100000, 0.0, 0.05); }
 TEST(EventQueue, MatchesBruteForceLarge) { exercise(5000, 4, 100000, 1e-4, 0.001); }
+
+TEST(EventQueue, CarriesEachIdsPayload) {
+  struct What { int32_t partner; uint32_t stamp; };
+  EventQueue<What> q(3);
+  q.update(0, 2.0, What{7, 1});
+  q.update(1, 1.0, What{-3, 2});
+  q.update(2, 3.0, What{0, 9});
+  ASSERT_EQ(q.top(), 1);
+  EXPECT_EQ(q.event(1).time, 1.0);
+  EXPECT_EQ(q.event(1).what.partner, -3);
+  q.update(1, 5.0, What{2, 4});  // a new prediction replaces time and payload together
+  ASSERT_EQ(q.top(), 0);
+  EXPECT_EQ(q.event(0).what.partner, 7);
+  EXPECT_EQ(q.event(1).what.partner, 2);
+  EXPECT_EQ(q.event(1).what.stamp, 4u);
+  EXPECT_EQ(q.event(2).what.stamp, 9u);
+}
+
+// Lazy deletion leaves an entry behind at every update; with many updates between pops (near
+// and far, into the lists and the overflow) the entries stay bounded by 2 per id and the order
+// stays exact.
+TEST(EventQueue, EntriesLeftBehindStayBounded) {
+  const int32_t n = 200;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  EventQueue<> q(n);
+  Reference ref(n);
+  for (int32_t i = 0; i < n; ++i) {
+    q.update(i, u(rng));
+    ref.t[i] = q.event(i).time;
+  }
+  int64_t most = 0;
+  double now = 0.0;
+  for (int step = 0; step < 2000; ++step) {
+    for (int k = 0; k < 100; ++k) {
+      const auto id = static_cast<int32_t>(rng() % n);
+      const double t = now + (u(rng) < 0.3 ? 1e4 * u(rng) : u(rng));
+      q.update(id, t);
+      ref.t[id] = t;
+      most = std::max(most, q.entries_filed());
+    }
+    const int32_t r = ref.top();
+    ASSERT_EQ(q.top(), r) << "step " << step;
+    ASSERT_EQ(q.top_time(), ref.t[r]);
+    now = ref.t[r];
+    q.update(r, now + u(rng));
+    ref.t[r] = q.event(r).time;
+  }
+  EXPECT_LE(most, 2 * n + 64);
+  EXPECT_GT(most, n);  // the test does leave entries behind
+  EXPECT_GT(q.rebuilds(), 1);
+}

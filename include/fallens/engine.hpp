@@ -88,8 +88,7 @@ class Engine {
     uint32_t collisions;  // bumped at each collision: invalidates others' events with it
     int32_t cell;
   };
-  struct PendingEvent {  // one per particle; 16 bytes
-    double time;
+  struct PendingEvent {  // what a particle's pending event is, beside its time (in the queue)
     int32_t partner;              // particle id >= 0, or an EventKind < 0
     uint32_t partner_collisions;  // the partner's counter when this was predicted
   };
@@ -133,7 +132,7 @@ class Engine {
   int32_t link_neighbours(int32_t i);
   void follow_pile(double t);
   bool watchdog(double t, StopReason& stop);
-  void prefetch_event_data(int32_t i);
+  void prefetch_event_data();
   void prefetch_neighbours(int32_t i);
   template <class Who>
   bool within_overlap_tolerance(double overlap, double t, StopReason& stop, Who who);
@@ -147,13 +146,12 @@ class Engine {
   WallFrictionMap relax_wall_{kElasticSmooth};
   Phase phase_{};
   std::vector<Body> bodies_;
-  std::vector<PendingEvent> events_;
   std::vector<ShellCentre> shells_;
   ShellFrame frame_;
   int64_t frame_crossings_ = 0;       // shell crossings when the frame was last set
   NeighbourLists neighbours_;
   CellGrid grid_;  // of shell centres, cells >= sigma + 2h: used only to rebuild lists
-  EventQueue queue_;
+  EventQueue<PendingEvent> queue_;  // one pending event per particle
   EngineCounters counters_;
   double now_ = 0.0;
   // Watchdog block: events since block_start_time_.
