@@ -4,11 +4,16 @@
 // Events are collisions (pair, wall, piston). The engine's other events, particles leaving
 // their neighbour-list shells (what cell crossings were before neighbour lists), are reported
 // on their own as paper.cell_crossings_per_s.
+//   machine.* what one cache miss costs on this machine, over a buffer the size of the N = 10^6
+//            engine's data: the latency of a dependent load, and the time per load when many
+//            independent ones are in flight (printed with the size series up to 10^6)
 // Each figure is the median of --repeat runs (default 3).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -85,6 +90,34 @@ static SizeFigures run_size(int64_t n_target) {
   return {(engine.counters().collisions() - e0) / wall, engine.bytes() / n, setup, s.particles.count};
 }
 
+struct MemoryFigures { double dependent_ns, independent_ns; };
+
+// Random cache lines of a `bytes` buffer: a pointer chase through one random cycle (each load
+// waits for the one before), then loads at precomputed random lines (all independent).
+static MemoryFigures probe_memory(size_t bytes) {
+  constexpr size_t kLine = 64 / sizeof(uint64_t);
+  const size_t lines = bytes / 64;
+  std::vector<uint64_t> buffer(lines * kLine);
+  std::mt19937_64 rng(12345);
+  std::vector<uint32_t> order(lines);
+  for (size_t i = 0; i < lines; ++i) order[i] = static_cast<uint32_t>(i);
+  for (size_t i = lines - 1; i > 0; --i) std::swap(order[i], order[rng() % i]);  // Sattolo: one cycle
+  for (size_t i = 0; i < lines; ++i) buffer[order[i] * kLine] = order[(i + 1) % lines] * kLine;
+  constexpr int kSteps = 2000000;
+  uint64_t at = 0;
+  auto t0 = Clock::now();
+  for (int k = 0; k < kSteps; ++k) at = buffer[at];
+  const double dependent = seconds_since(t0) / kSteps * 1e9;
+  std::vector<uint32_t> targets(10000000);
+  for (uint32_t& t : targets) t = static_cast<uint32_t>((rng() % lines) * kLine);
+  uint64_t sum = at;
+  t0 = Clock::now();
+  for (uint32_t t : targets) sum += buffer[t];
+  const double independent = seconds_since(t0) / static_cast<double>(targets.size()) * 1e9;
+  if (sum == 42) std::printf("#\n");  // keeps the loads
+  return {dependent, independent};
+}
+
 int main(int argc, char** argv) {
   int repeat = 3;
   bool sizes = true;
@@ -119,6 +152,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   if (!sizes) return 0;
+  double rate_1000 = 0.0, rate_1000000 = 0.0, bytes_1000000 = 0.0;
   for (int64_t n : {int64_t{1000}, int64_t{10000}, int64_t{100000}, int64_t{1000000}}) {
     if (n > max_n) break;
     if (only_n != 0 && n != only_n) continue;
@@ -134,6 +168,20 @@ int main(int argc, char** argv) {
     std::printf("size.%lld.bytes_per_particle %.4g B\n", (long long)n, f.bytes_per_particle);
     std::printf("size.%lld.setup_s %.4g s\n", (long long)n, median(setup));
     std::fflush(stdout);
+    if (n == 1000) rate_1000 = median(rate);
+    if (n == 1000000) {
+      rate_1000000 = median(rate);
+      bytes_1000000 = f.bytes_per_particle * static_cast<double>(f.n);
+    }
+  }
+  if (rate_1000 > 0.0 && rate_1000000 > 0.0) {
+    std::printf("size.ratio_1000000_to_1000 %.3g\n", rate_1000000 / rate_1000);
+    std::printf("size.1000000.extra_ns_per_event %.4g ns\n", 1e9 / rate_1000000 - 1e9 / rate_1000);
+  }
+  if (bytes_1000000 > 0.0) {
+    const MemoryFigures m = probe_memory(static_cast<size_t>(bytes_1000000));
+    std::printf("machine.dependent_miss_ns %.4g ns\n", m.dependent_ns);
+    std::printf("machine.independent_miss_ns %.4g ns\n", m.independent_ns);
   }
   return 0;
 }
