@@ -71,8 +71,9 @@ void print_run_summary(const RunResult& r, const std::string& output) {
       if (r.blocks.gamma.cols > 1 && std::isfinite(r.blocks.gamma.at(k, 1))) sum += r.blocks.product_residual[k], ++n;
     if (n > 0) std::printf("product law     prod Gamma_i / Gamma_0 - 1 = %+.3f (mean over %d times with >= 2 blocks, Eq. 9)\n", sum / n, n);
   }
-  std::printf("energy residual %.3g\nmax overlap     %.3g d\nTC fraction     %.3g\n", r.energy_residual,
-              r.max_overlap, r.tc_fraction);
+  if (std::isfinite(r.energy_residual)) std::printf("energy residual %.3g\n", r.energy_residual);
+  else std::printf("energy residual not measured (the scene's measure block has no energy)\n");
+  std::printf("max overlap     %.3g d\nTC fraction     %.3g\n", r.max_overlap, r.tc_fraction);
   std::printf("events          %lld collisions (%lld shell crossings)\nwall time       %.3f s (%.3g events/s)\n",
               (long long)events, (long long)r.shell_crossings, r.wall_seconds,
               r.wall_seconds > 0 ? events / r.wall_seconds : 0.0);

@@ -34,6 +34,8 @@ expect 2 "strip.yaml:3:" -- "$FALLENS" run strip.yaml
 expect 2 "cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
 expect 2 "cannot write output '/nonexistent-dir/x.h5'" -- "$FALLENS" run small.yaml -o /nonexistent-dir/x.h5
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o small.h5 --seed 4
+printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {top: {}}\n' > no-energy.yaml
+expect 0 "energy residual not measured (the scene's measure block has no energy)" -- "$FALLENS" run no-energy.yaml -o no-energy.h5
 h5dump -H small.h5 >/dev/null || fail "small.h5 unreadable"
 ls small.h5.partial-* 2>/dev/null && fail "a partial file was left behind"
 expect 0 "Usage" -- "$FALLENS" --help
