@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -242,8 +243,12 @@ class Master {
     }
     prepare_checkpoints(info);
     const std::set<int64_t> done = opt_.resume ? existing_checkpoints(dir_, wanted) : std::set<int64_t>{};
-    for (int64_t i : wanted)
+    for (int64_t i : wanted) {
+      point_runs_[plan_.runs[static_cast<size_t>(i)].point].push_back(i);
       if (!done.count(i)) pending_.push_back(i);
+    }
+    if (plan_.target)
+      for (int64_t i : done) apply_target(headline_of_checkpoint(i));
     // Longest expected first, so the last runs to finish are short ones.
     std::stable_sort(pending_.begin(), pending_.end(), [&](int64_t a, int64_t b) {
       return plan_.runs[a].expected_cost > plan_.runs[b].expected_cost;
@@ -358,26 +363,48 @@ class Master {
     apply_target(image);
   }
 
-  // target_standard_error: once a sweep point's headline quantity is known to the asked
-  // standard error (over >= 3 ok runs), its remaining runs are not started.
+  // target_standard_error: a sweep point stops where target_cut says, decided on its runs in
+  // seed order; its runs not yet started are not started, and those that ran beyond the cut
+  // anyway (in flight, or finished early) are left out of the file, so that the file depends
+  // on the plan alone and not on which runs finished first.
   void apply_target(const RunImage& image) {
-    if (!plan_.target || image.status != "ok") return;
+    if (!plan_.target) return;
     const double v = plan_.target->quantity == "K_mu_w" ? image.K_mu_w : image.gamma;
-    if (!std::isfinite(v)) return;
+    headline_[image.index] = image.status == "ok" && std::isfinite(v) ? v : std::nan("");
     const int64_t point = plan_.runs[static_cast<size_t>(image.index)].point;
-    auto& values = point_values_[point];
-    values.push_back(v);
-    const double se = standard_error(values);
-    if (values.size() < 3 || !(se <= plan_.target->value)) return;
+    if (cut_.count(point)) return;
+    const std::vector<int64_t>& indices = point_runs_[point];
+    std::vector<TargetRun> runs;
+    for (int64_t i : indices) {
+      const auto it = headline_.find(i);
+      runs.push_back(TargetRun{it != headline_.end(), it != headline_.end() ? it->second : 0.0});
+    }
+    const int64_t k = target_cut(runs, plan_.target->value);
+    if (k < 0) return;
+    cut_[point] = k < static_cast<int64_t>(indices.size()) ? indices[static_cast<size_t>(k)] : INT64_MAX;
     std::lock_guard lock(queue_mutex_);
     const auto before = pending_.size();
     std::erase_if(pending_, [&](int64_t i) { return plan_.runs[static_cast<size_t>(i)].point == point; });
-    if (pending_.size() != before) {
-      skipped_ += static_cast<int64_t>(before - pending_.size());
-      std::fprintf(stderr, "[fallens] point %lld reached %s standard error %.3g <= %.3g after %zu runs; %zu runs skipped\n",
-                   (long long)point, plan_.target->quantity.c_str(), se, plan_.target->value, values.size(),
-                   before - pending_.size());
-    }
+    skipped_ += static_cast<int64_t>(before - pending_.size());
+    std::fprintf(stderr, "[fallens] point %lld reached %s standard error <= %.3g with its first %lld runs; %zu runs skipped\n",
+                 (long long)point, plan_.target->quantity.c_str(), plan_.target->value, (long long)k,
+                 before - pending_.size());
+  }
+  [[nodiscard]] bool beyond_target(int64_t index) const {
+    const auto it = cut_.find(plan_.runs[static_cast<size_t>(index)].point);
+    return it != cut_.end() && index >= it->second;
+  }
+  // The status and headline quantities of a run from its checkpoint (to resume with a target).
+  RunImage headline_of_checkpoint(int64_t index) {
+    std::lock_guard lock(hdf5_mutex());
+    h5::File f = h5::File::open_read(checkpoint_path(dir_, index).string());
+    const RunResult r = read_run(f.root().open_group("runs").open_group(run_name(index)));
+    RunImage image;
+    image.index = index;
+    image.status = r.status;
+    image.gamma = r.fall.gamma;
+    image.K_mu_w = r.fall.K_mu_w;
+    return image;
   }
 
   // The MPI side of rank 0: answer requests, collect results, sleep briefly when idle so the
@@ -439,12 +466,19 @@ class Master {
 
   int64_t finish(const PlanInfo& info, const std::vector<int64_t>& wanted, bool all_done) {
     std::vector<std::pair<int64_t, std::string>> sources;
+    int64_t left_out = 0;
     for (int64_t i : wanted) {
       const fs::path p = checkpoint_path(dir_, i);
-      if (fs::exists(p)) sources.emplace_back(i, p.string());
+      if (!fs::exists(p)) continue;
+      if (beyond_target(i)) ++left_out;
+      else sources.emplace_back(i, p.string());
     }
     std::sort(sources.begin(), sources.end());
-    const bool complete = all_done && static_cast<int64_t>(sources.size()) + skipped_ == static_cast<int64_t>(wanted.size());
+    if (left_out > 0)
+      std::fprintf(stderr, "[fallens] %lld runs that ran beyond their point's target are left out, so that the file "
+                   "does not depend on which runs finished first\n", (long long)left_out);
+    const bool complete = all_done && static_cast<int64_t>(sources.size()) + skipped_ + left_out ==
+                                          static_cast<int64_t>(wanted.size());
     const int64_t failed = assemble(opt_.output, info, sources, complete);
     if (complete) fs::remove_all(dir_);
     std::cout << "fallens: wrote " << opt_.output << " (" << sources.size() << " of " << wanted.size()
@@ -461,8 +495,10 @@ class Master {
   std::vector<int64_t> pending_;
   std::vector<RunImage> local_results_;
   int64_t in_flight_ = 0, total_ = 0, finished_ = 0, failed_ = 0, resumed_ = 0;
-  int64_t skipped_ = 0;
-  std::map<int64_t, std::vector<double>> point_values_;
+  int64_t skipped_ = 0;  // runs a target stopped before they started
+  std::map<int64_t, std::vector<int64_t>> point_runs_;  // each point's runs, in seed order
+  std::map<int64_t, double> headline_;  // each finished run's target quantity, NaN if failed
+  std::map<int64_t, int64_t> cut_;      // a stopped point's first run left out
   double cpu_ = 0.0, master_busy_ = 0.0;
   bool serving_ = false;
   std::chrono::steady_clock::time_point start_;

@@ -222,6 +222,17 @@ double standard_error(std::span<const double> values) {
   return values.size() < 2 ? nan : sample_sd(values) / std::sqrt(double(values.size()));
 }
 
+int64_t target_cut(std::span<const TargetRun> runs_in_seed_order, double target) {
+  std::vector<double> values;
+  for (size_t k = 0; k < runs_in_seed_order.size(); ++k) {
+    const TargetRun& r = runs_in_seed_order[k];
+    if (!r.finished) return -1;
+    if (std::isfinite(r.value)) values.push_back(r.value);
+    if (values.size() >= 3 && standard_error(values) <= target) return static_cast<int64_t>(k) + 1;
+  }
+  return -1;
+}
+
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
                           const SummaryOptions& options) {
   validate(options);

@@ -116,6 +116,26 @@ TEST(StandardError, SampleSdOverRootN) {
   EXPECT_TRUE(std::isnan(standard_error({})));
 }
 
+// Where a point stops under target_standard_error depends on its runs in seed order only.
+TEST(TargetCut, FirstPrefixOfFinishedRunsThatReachesTheTarget) {
+  const double nan = std::nan("");
+  // Values 1.00, 1.02, 1.01: se = 0.00577; with 1.30 fourth the prefix of 4 has se 0.0718.
+  std::vector<TargetRun> runs{{true, 1.00}, {true, 1.02}, {true, 1.01}, {true, 1.30}};
+  EXPECT_EQ(target_cut(runs, 0.01), 3);
+  EXPECT_EQ(target_cut(runs, 0.001), -1);
+  // An earlier run still running holds the decision back, whatever the later ones say.
+  runs[1].finished = false;
+  EXPECT_EQ(target_cut(runs, 0.01), -1);
+  runs[1].finished = true;
+  // A failed run (NaN) counts as finished but not as a value: the cut moves one run on.
+  runs = {{true, 1.00}, {true, nan}, {true, 1.02}, {true, 1.01}, {false, 0.0}};
+  EXPECT_EQ(target_cut(runs, 0.01), 4);
+  // Fewer than 3 values never stop a point, however close they are.
+  runs = {{true, 1.0}, {true, 1.0}, {true, nan}};
+  EXPECT_EQ(target_cut(runs, 1.0), -1);
+  EXPECT_EQ(target_cut({}, 1.0), -1);
+}
+
 TEST(Summarize, MeansAndStandardErrorsMatchHandComputation) {
   const std::vector<RunResult> runs{fall_run(0.80, 2.0), fall_run(0.90, 2.0),
                                     fall_run(0.85, 2.0)};

@@ -116,4 +116,15 @@ EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const Point
 // Sample standard deviation (n - 1) over sqrt(n); NaN for fewer than 2 values.
 double standard_error(std::span<const double> values);
 
+// target_standard_error, decided on a sweep point's runs in seed order, so that where a point
+// stops depends on its runs' results alone and never on which finished first: the smallest k
+// such that the first k runs have all finished and the finite values among them (at least 3)
+// have a standard error <= target. A failed run has a NaN value and counts as finished.
+// Returns k, or -1 while no prefix qualifies.
+struct TargetRun {
+  bool finished = false;
+  double value = 0.0;
+};
+int64_t target_cut(std::span<const TargetRun> runs_in_seed_order, double target);
+
 }  // namespace fallens

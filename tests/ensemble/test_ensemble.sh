@@ -5,6 +5,7 @@
 #      ends complete, valid (h5dump) and equal to an uninterrupted run;
 #   3. a failing run is recorded with its status while the others finish (exit code 3);
 #   4. SIGTERM: work stops, what arrived is written (complete = 0), exit 143, resumable;
+#      target_standard_error keeps the same runs for -n 1 and -n 4;
 #   5. an unwritable output is an error (exit 2) before any run starts;
 #   6. `fallens plan` ends with `total: N runs`; a bad ensemble exits 2 naming file and key.
 # Usage: test_ensemble.sh FALLENS TINY_ENSEMBLE.yaml
@@ -100,6 +101,18 @@ h5dump -H term.h5 >/dev/null || fail "file after SIGTERM unreadable"
 "$PY" -c "import h5py,sys; f=h5py.File('term.h5','r'); sys.exit(0 if f.attrs['complete']==0 and len(f['runs'])>=2 else 1)" || fail "SIGTERM file not marked incomplete"
 mpirun -n 2 "$FALLENS" longer.yaml -o term.h5 --resume >/dev/null 2>&1 || fail "resume after SIGTERM failed"
 compare term.h5 whole.h5
+
+echo "== 4b. target_standard_error stops at the same runs whatever the rank count"
+# A target every 3 runs reach: the point keeps its first 3 seeds, the others are skipped or left
+# out, and -n 1 and -n 4 write the same runs.
+cp "$TINY" target.yaml
+printf 'target_standard_error: {quantity: gamma, value: 1}\n' >> target.yaml
+mpirun -n 1 "$FALLENS" target.yaml -o t1.h5 >t1.out 2>t1.log || fail "target -n 1 exit $?"
+mpirun -n 4 --oversubscribe "$FALLENS" target.yaml -o t4.h5 >t4.out 2>t4.log || fail "target -n 4 exit $?"
+grep -q "wrote t1.h5 (3 of 6 runs)" t1.out || fail "target -n 1: $(cat t1.out)"
+grep -q "wrote t4.h5 (3 of 6 runs)" t4.out || fail "target -n 4: $(cat t4.out)"
+compare t1.h5 t4.h5
+"$PY" -c "import h5py,sys; f=h5py.File('t4.h5','r'); sys.exit(0 if sorted(f['runs']) == ['000000','000001','000002'] and f.attrs['complete'] == 1 else 1)" || fail "target kept other runs than the first three seeds"
 
 echo "== 5. unwritable output"
 set +e
