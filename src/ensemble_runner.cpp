@@ -121,11 +121,31 @@ struct PlanInfo {  // what the final file needs to know of the plan
   int64_t planned_runs = 0;
   std::vector<std::string> point_labels;
   std::string shard;  // "I/N" or ""
+  std::string target_quantity;  // target_standard_error, "" if none
+  double target_value = 0.0;
 };
+
+double target_quantity_of(const RunImage& image, const std::string& quantity) {
+  const double v = quantity == "K_mu_w" ? image.K_mu_w : image.gamma;
+  return image.status == "ok" && std::isfinite(v) ? v : std::nan("");
+}
+
+// The status and headline quantities of run `index` in an ensemble, checkpoint or shard file.
+RunImage headline_of(const std::string& path, int64_t index) {
+  std::lock_guard lock(hdf5_mutex());
+  h5::File f = h5::File::open_read(path);
+  const RunResult r = read_run(f.root().open_group("runs").open_group(run_name(index)));
+  RunImage image;
+  image.index = index;
+  image.status = r.status;
+  image.gamma = r.fall.gamma;
+  image.K_mu_w = r.fall.K_mu_w;
+  return image;
+}
 
 PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
   PlanInfo info{plan.name, plan.yaml_text, plan_fingerprint(plan),
-                static_cast<int64_t>(plan.runs.size()), {}, ""};
+                static_cast<int64_t>(plan.runs.size()), {}, "", "", 0.0};
   info.point_labels.assign(static_cast<size_t>(plan.points), "");
   for (const auto& r : plan.runs) {
     std::string label = r.label;
@@ -134,6 +154,10 @@ PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
     info.point_labels[static_cast<size_t>(r.point)] = label.empty() ? "base" : label;
   }
   if (opt.shards > 1) info.shard = std::to_string(opt.shard) + "/" + std::to_string(opt.shards);
+  if (plan.target) {
+    info.target_quantity = plan.target->quantity;
+    info.target_value = plan.target->value;
+  }
   return info;
 }
 
@@ -154,6 +178,10 @@ int64_t assemble(const std::string& output, const PlanInfo& info,
   h5::Group ens = root.create_group("ensemble");
   ens.write_string("yaml", info.yaml_text);
   ens.set_attr("fingerprint", info.fingerprint);
+  if (!info.target_quantity.empty()) {  // for fallens merge, which applies it across shards
+    ens.set_attr("target_quantity", info.target_quantity);
+    ens.set_attr("target_value", info.target_value);
+  }
   std::string labels;
   for (const auto& l : info.point_labels) labels += l + "\n";
   ens.write_string("point_labels", labels);
@@ -247,8 +275,13 @@ class Master {
       point_runs_[plan_.runs[static_cast<size_t>(i)].point].push_back(i);
       if (!done.count(i)) pending_.push_back(i);
     }
-    if (plan_.target)
-      for (int64_t i : done) apply_target(headline_of_checkpoint(i));
+    // A shard sees every N-th seed only, so the target, decided on a point's seeds in order,
+    // is left to fallens merge: a shard runs all its runs.
+    apply_target_ = plan_.target.has_value() && opt_.shards <= 1;
+    if (plan_.target && !apply_target_)
+      std::fprintf(stderr, "[fallens] target_standard_error is applied by fallens merge, across the shards\n");
+    if (apply_target_)
+      for (int64_t i : done) apply_target(headline_of(checkpoint_path(dir_, i).string(), i));
     // Longest expected first, so the last runs to finish are short ones.
     std::stable_sort(pending_.begin(), pending_.end(), [&](int64_t a, int64_t b) {
       return plan_.runs[a].expected_cost > plan_.runs[b].expected_cost;
@@ -368,9 +401,8 @@ class Master {
   // anyway (in flight, or finished early) are left out of the file, so that the file depends
   // on the plan alone and not on which runs finished first.
   void apply_target(const RunImage& image) {
-    if (!plan_.target) return;
-    const double v = plan_.target->quantity == "K_mu_w" ? image.K_mu_w : image.gamma;
-    headline_[image.index] = image.status == "ok" && std::isfinite(v) ? v : std::nan("");
+    if (!apply_target_) return;
+    headline_[image.index] = target_quantity_of(image, plan_.target->quantity);
     const int64_t point = plan_.runs[static_cast<size_t>(image.index)].point;
     if (cut_.count(point)) return;
     const std::vector<int64_t>& indices = point_runs_[point];
@@ -394,19 +426,6 @@ class Master {
     const auto it = cut_.find(plan_.runs[static_cast<size_t>(index)].point);
     return it != cut_.end() && index >= it->second;
   }
-  // The status and headline quantities of a run from its checkpoint (to resume with a target).
-  RunImage headline_of_checkpoint(int64_t index) {
-    std::lock_guard lock(hdf5_mutex());
-    h5::File f = h5::File::open_read(checkpoint_path(dir_, index).string());
-    const RunResult r = read_run(f.root().open_group("runs").open_group(run_name(index)));
-    RunImage image;
-    image.index = index;
-    image.status = r.status;
-    image.gamma = r.fall.gamma;
-    image.K_mu_w = r.fall.K_mu_w;
-    return image;
-  }
-
   // The MPI side of rank 0: answer requests, collect results, sleep briefly when idle so the
   // worker thread keeps the core.
   void serve() {
@@ -499,6 +518,7 @@ class Master {
   std::map<int64_t, std::vector<int64_t>> point_runs_;  // each point's runs, in seed order
   std::map<int64_t, double> headline_;  // each finished run's target quantity, NaN if failed
   std::map<int64_t, int64_t> cut_;      // a stopped point's first run left out
+  bool apply_target_ = false;
   double cpu_ = 0.0, master_busy_ = 0.0;
   bool serving_ = false;
   std::chrono::steady_clock::time_point start_;
@@ -550,6 +570,10 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
       info.yaml_text = ens.read_string("yaml");
       info.fingerprint = fp;
       info.planned_runs = root.attr_int("planned_runs");
+      if (ens.has_attr("target_quantity")) {
+        info.target_quantity = ens.attr_string("target_quantity");
+        info.target_value = ens.attr_double("target_value");
+      }
       std::istringstream labels(ens.read_string("point_labels"));
       for (std::string l; std::getline(labels, l);) info.point_labels.push_back(l);
     } else if (fp != info.fingerprint) {
@@ -562,7 +586,34 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
     }
   }
   std::sort(sources.begin(), sources.end());
-  const bool complete = static_cast<int64_t>(sources.size()) == info.planned_runs;
+  bool complete = static_cast<int64_t>(sources.size()) == info.planned_runs;
+  if (!info.target_quantity.empty() && !info.point_labels.empty()) {
+    // The target as an unsharded run applies it: per point (index = point x seeds + seed), the
+    // first k seeds that reach it are kept, and the file is complete once every point is.
+    const auto points = static_cast<int64_t>(info.point_labels.size());
+    const int64_t seeds = info.planned_runs / points;
+    std::map<int64_t, std::string> present(sources.begin(), sources.end());
+    std::vector<std::pair<int64_t, std::string>> kept;
+    complete = true;
+    for (int64_t p = 0; p < points; ++p) {
+      std::vector<TargetRun> runs;
+      for (int64_t i = p * seeds; i < (p + 1) * seeds; ++i) {
+        const auto it = present.find(i);
+        runs.push_back(it == present.end() ? TargetRun{}
+                                           : TargetRun{true, target_quantity_of(headline_of(it->second, i), info.target_quantity)});
+      }
+      const int64_t k = target_cut(runs, info.target_value);
+      const int64_t end = p * seeds + (k >= 0 ? k : seeds);
+      for (int64_t i = p * seeds; i < end; ++i) {
+        const auto it = present.find(i);
+        if (it != present.end()) kept.push_back(*it);
+        else complete = false;
+      }
+    }
+    if (kept.size() < sources.size())
+      std::cout << "fallens: " << sources.size() - kept.size() << " runs beyond their point's target_standard_error left out\n";
+    sources = std::move(kept);
+  }
   const int64_t failed = assemble(output, info, sources, complete);
   std::cout << "fallens: merged " << shards.size() << " shards into " << output << " (" << sources.size()
             << " of " << info.planned_runs << " runs" << (complete ? "" : ", incomplete") << ")\n";

@@ -5,7 +5,7 @@
 #      ends complete, valid (h5dump) and equal to an uninterrupted run;
 #   3. a failing run is recorded with its status while the others finish (exit code 3);
 #   4. SIGTERM: work stops, what arrived is written (complete = 0), exit 143, resumable;
-#      target_standard_error keeps the same runs for -n 1 and -n 4;
+#      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards;
 #   5. an unwritable output is an error (exit 2) before any run starts;
 #   6. `fallens plan` ends with `total: N runs`; a bad ensemble exits 2 naming file and key.
 # Usage: test_ensemble.sh FALLENS TINY_ENSEMBLE.yaml
@@ -113,6 +113,13 @@ grep -q "wrote t1.h5 (3 of 6 runs)" t1.out || fail "target -n 1: $(cat t1.out)"
 grep -q "wrote t4.h5 (3 of 6 runs)" t4.out || fail "target -n 4: $(cat t4.out)"
 compare t1.h5 t4.h5
 "$PY" -c "import h5py,sys; f=h5py.File('t4.h5','r'); sys.exit(0 if sorted(f['runs']) == ['000000','000001','000002'] and f.attrs['complete'] == 1 else 1)" || fail "target kept other runs than the first three seeds"
+# Shards each see every other seed: they run all theirs, and the merge applies the target.
+mpirun -n 2 "$FALLENS" target.yaml --shard 0/2 -o ts0.h5 >/dev/null 2>&1 || fail "target shard 0 exit $?"
+mpirun -n 2 "$FALLENS" target.yaml --shard 1/2 -o ts1.h5 >/dev/null 2>&1 || fail "target shard 1 exit $?"
+"$FALLENS" merge tm.h5 ts0.h5 ts1.h5 >tm.out 2>&1 || fail "target merge exit $?"
+grep -q "merged 2 shards into tm.h5 (3 of 6 runs)" tm.out || fail "target merge: $(cat tm.out)"
+compare tm.h5 t1.h5
+"$PY" -c "import h5py,sys; f=h5py.File('tm.h5','r'); sys.exit(0 if f.attrs['complete'] == 1 else 1)" || fail "merged target file not complete"
 
 echo "== 5. unwritable output"
 set +e
