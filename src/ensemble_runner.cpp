@@ -134,13 +134,28 @@ double target_quantity_of(const RunImage& image, const std::string& quantity) {
 RunImage headline_of(const std::string& path, int64_t index) {
   std::lock_guard lock(hdf5_mutex());
   h5::File f = h5::File::open_read(path);
-  const RunResult r = read_run(f.root().open_group("runs").open_group(run_name(index)));
+  const RunResult r = read_run_indicators(f.root().open_group("runs").open_group(run_name(index)));
   RunImage image;
   image.index = index;
   image.status = r.status;
   image.gamma = r.fall.gamma;
   image.K_mu_w = r.fall.K_mu_w;
   return image;
+}
+
+// Where target_standard_error stops a point whose runs, in seed order, are `indices`, given the
+// target quantity of those that have finished (NaN if failed): its first run left out
+// (INT64_MAX if it keeps them all), or -1 while target_cut finds no qualifying prefix.
+int64_t first_left_out(const std::vector<int64_t>& indices, const std::map<int64_t, double>& finished,
+                       double target) {
+  std::vector<TargetRun> runs;
+  for (int64_t i : indices) {
+    const auto it = finished.find(i);
+    runs.push_back(it == finished.end() ? TargetRun{} : TargetRun{true, it->second});
+  }
+  const int64_t k = target_cut(runs, target);
+  if (k < 0) return -1;
+  return k < static_cast<int64_t>(indices.size()) ? indices[static_cast<size_t>(k)] : INT64_MAX;
 }
 
 PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
@@ -406,20 +421,16 @@ class Master {
     const int64_t point = plan_.runs[static_cast<size_t>(image.index)].point;
     if (cut_.count(point)) return;
     const std::vector<int64_t>& indices = point_runs_[point];
-    std::vector<TargetRun> runs;
-    for (int64_t i : indices) {
-      const auto it = headline_.find(i);
-      runs.push_back(TargetRun{it != headline_.end(), it != headline_.end() ? it->second : 0.0});
-    }
-    const int64_t k = target_cut(runs, plan_.target->value);
-    if (k < 0) return;
-    cut_[point] = k < static_cast<int64_t>(indices.size()) ? indices[static_cast<size_t>(k)] : INT64_MAX;
+    const int64_t cut = first_left_out(indices, headline_, plan_.target->value);
+    if (cut < 0) return;
+    cut_[point] = cut;
+    const auto kept = std::lower_bound(indices.begin(), indices.end(), cut) - indices.begin();
     std::lock_guard lock(queue_mutex_);
     const auto before = pending_.size();
     std::erase_if(pending_, [&](int64_t i) { return plan_.runs[static_cast<size_t>(i)].point == point; });
     skipped_ += static_cast<int64_t>(before - pending_.size());
     std::fprintf(stderr, "[fallens] point %lld reached %s standard error <= %.3g with its first %lld runs; %zu runs skipped\n",
-                 (long long)point, plan_.target->quantity.c_str(), plan_.target->value, (long long)k,
+                 (long long)point, plan_.target->quantity.c_str(), plan_.target->value, (long long)kept,
                  before - pending_.size());
   }
   [[nodiscard]] bool beyond_target(int64_t index) const {
@@ -592,19 +603,17 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
     // first k seeds that reach it are kept, and the file is complete once every point is.
     const auto points = static_cast<int64_t>(info.point_labels.size());
     const int64_t seeds = info.planned_runs / points;
-    std::map<int64_t, std::string> present(sources.begin(), sources.end());
+    const std::map<int64_t, std::string> present(sources.begin(), sources.end());
+    std::map<int64_t, double> finished;
+    for (const auto& [i, path] : sources) finished[i] = target_quantity_of(headline_of(path, i), info.target_quantity);
     std::vector<std::pair<int64_t, std::string>> kept;
     complete = true;
     for (int64_t p = 0; p < points; ++p) {
-      std::vector<TargetRun> runs;
-      for (int64_t i = p * seeds; i < (p + 1) * seeds; ++i) {
-        const auto it = present.find(i);
-        runs.push_back(it == present.end() ? TargetRun{}
-                                           : TargetRun{true, target_quantity_of(headline_of(it->second, i), info.target_quantity)});
-      }
-      const int64_t k = target_cut(runs, info.target_value);
-      const int64_t end = p * seeds + (k >= 0 ? k : seeds);
-      for (int64_t i = p * seeds; i < end; ++i) {
+      std::vector<int64_t> indices(static_cast<size_t>(seeds));
+      for (int64_t s = 0; s < seeds; ++s) indices[static_cast<size_t>(s)] = p * seeds + s;
+      const int64_t cut = first_left_out(indices, finished, info.target_value);
+      for (int64_t i : indices) {
+        if (cut >= 0 && i >= cut) break;
         const auto it = present.find(i);
         if (it != present.end()) kept.push_back(*it);
         else complete = false;

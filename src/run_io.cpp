@@ -518,6 +518,13 @@ RunResult read_run(const h5::Group& group) {
   return r;
 }
 
+RunResult read_run_indicators(const h5::Group& group) {
+  RunResult r;
+  Reader rd(group);
+  indicators(rd, r);
+  return r;
+}
+
 std::string read_scene_yaml(const h5::Group& group) { return group.read_string("scene"); }
 
 RunFileInfo run_file_info(const Scene& scene, std::string author) {

@@ -160,6 +160,25 @@ TEST_F(RunIo, FullRunRoundTripsExactly) {
                                       "snapshots", "timing", "top"}));
 }
 
+// The indicators alone (what the ensemble's target needs) match the full read, without series.
+TEST_F(RunIo, IndicatorsReadAloneMatchTheFullRun) {
+  const RunResult r = full_sample_run(sample_scene());
+  {
+    h5::File f = h5::File::create(path("runs.h5"));
+    h5::Group g = f.root().create_group("runs/000000");
+    write_run(g, r, sample_scene_yaml());
+  }
+  const h5::File f = h5::File::open_read(path("runs.h5"));
+  const RunResult i = read_run_indicators(f.root().open_group("runs/000000"));
+  EXPECT_EQ(i.status, r.status);
+  EXPECT_EQ(i.fall.gamma, r.fall.gamma);
+  EXPECT_EQ(i.fall.K_mu_w, r.fall.K_mu_w);
+  EXPECT_EQ(i.pair_collisions, r.pair_collisions);
+  EXPECT_FALSE(r.top.t.empty());
+  EXPECT_TRUE(i.top.t.empty());
+  EXPECT_TRUE(i.cracks.empty());
+}
+
 // Holds what the scene asked for and nothing it did not.
 TEST_F(RunIo, MinimalRunHoldsOnlyTheAlwaysPresentParts) {
   const RunResult r = minimal_sample_run();
