@@ -83,7 +83,10 @@ print("  statuses:", st)
 PYCODE
 
 echo "== 4. SIGTERM writes what arrived"
-setsid mpirun -n 2 "$FALLENS" longer.yaml -o term.h5 >term.out 2>term.log &
+# Four times the seeds of longer.yaml: its 24 runs can all finish before the signal lands.
+sed -e 's/^\(\s*count:\s*\)[0-9]\+/\1 96/' longer.yaml > term.yaml
+grep -q "count: *96" term.yaml || fail "could not lengthen the ensemble for SIGTERM"
+setsid mpirun -n 2 "$FALLENS" term.yaml -o term.h5 >term.out 2>term.log &
 PID=$!
 for _ in $(seq 600); do
   n=$(find term.h5.d -name "run-*.h5" 2>/dev/null | wc -l || true)
@@ -91,7 +94,7 @@ for _ in $(seq 600); do
   sleep 0.05
 done
 # Like Slurm: TERM to fallens itself (rank 0), not to mpirun.
-pkill -TERM -f "$FALLENS longer.yaml -o term.h5" -P "$PID" || kill -TERM -- -"$PID"
+pkill -TERM -f "$FALLENS term.yaml -o term.h5" -P "$PID" || kill -TERM -- -"$PID"
 set +e
 wait "$PID"
 code=$?
@@ -99,8 +102,9 @@ set -e
 [ "$code" -eq 143 ] || fail "expected exit 143 after SIGTERM, got $code: $(tail -3 term.log)"
 h5dump -H term.h5 >/dev/null || fail "file after SIGTERM unreadable"
 "$PY" -c "import h5py,sys; f=h5py.File('term.h5','r'); sys.exit(0 if f.attrs['complete']==0 and len(f['runs'])>=2 else 1)" || fail "SIGTERM file not marked incomplete"
-mpirun -n 2 "$FALLENS" longer.yaml -o term.h5 --resume >/dev/null 2>&1 || fail "resume after SIGTERM failed"
-compare term.h5 whole.h5
+mpirun -n 2 "$FALLENS" term.yaml -o term.h5 --resume >/dev/null 2>&1 || fail "resume after SIGTERM failed"
+mpirun -n 2 "$FALLENS" term.yaml -o term-whole.h5 >/dev/null 2>&1 || fail "uninterrupted run of term.yaml failed"
+compare term.h5 term-whole.h5
 
 echo "== 4b. target_standard_error stops at the same runs whatever the rank count"
 # A target every 3 runs reach: the point keeps its first 3 seeds, the others are skipped or left
