@@ -83,7 +83,10 @@ class Engine {
   [[nodiscard]] int32_t size() const { return static_cast<int32_t>(bodies_.size()); }
 
  private:
-  struct Body {  // one particle at its own time t; 64 bytes
+  // One particle at its own time t: 64 bytes, aligned so that each is one cache line (a
+  // malloc'd array starts 16 bytes into a line, and then a body's counter sat in the next line:
+  // a second miss per body touched in large systems).
+  struct alignas(64) Body {
     double x, y, vx, vy, t, w, t_last_collision;
     uint32_t collisions;  // bumped at each collision: invalidates others' events with it
     int32_t cell;
