@@ -54,7 +54,8 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
   static_assert(offsetof(Body, x) == 0 && offsetof(Body, y) == 8 && offsetof(Body, vx) == 16 &&
                     offsetof(Body, vy) == 24 && offsetof(Body, t) == 32,
                 "pair_search reads x, y, vx, vy, t as the first five doubles");
-  static_assert(sizeof(EventQueue<PendingEvent>::Event) == 16, "events stay small");
+  static_assert(sizeof(EventQueue<PendingEvent>::Event) == 32 && alignof(EventQueue<PendingEvent>::Event) == 32,
+                "a particle's event and shell share half a cache line");
   const auto n = static_cast<int32_t>(initial.size());
   bodies_.resize(n);
   now_ = scene.protocol.t_relax > 0.0 ? -scene.protocol.t_relax : 0.0;
@@ -75,10 +76,9 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
                          y_top + std::min(rise, 100 * sigma_) + 2 * sigma_, n,
                          std::max<int64_t>(4096, 8 * static_cast<int64_t>(n)));
   // Every particle starts at the centre of its shell; the shell frame starts at rest at 0.
-  shells_.resize(n);
   frame_.t0 = now_;
   for (int32_t i = 0; i < n; ++i) {
-    shells_[i] = ShellCentre{bodies_[i].x, bodies_[i].y};
+    queue_.payload(i).shell = ShellCentre{bodies_[i].x, bodies_[i].y};
     bodies_[i].cell = grid_.cell(grid_.column_of(bodies_[i].x), grid_.row_of(bodies_[i].y));
     grid_.insert(i, bodies_[i].cell);
     if (link_neighbours(i) >= 0)
@@ -142,7 +142,7 @@ void Engine::predict(int32_t i) {
     }
   };
   // Sideways, the nearer of the wall and the shell's side, one linear flight to either.
-  const ShellCentre& shell = shells_[i];
+  const ShellCentre shell = this->shell(i);  // a copy: the update below rewrites the record
   const double h = shell_half_width_;
   if (b.vx < 0.0) {
     const double wall = b.x - radius_, side = b.x - (shell.x - h);
@@ -172,7 +172,7 @@ void Engine::predict(int32_t i) {
   }
   if (phase_.piston_present && !((std::max(-b.vy, 0.0) + 0.5 * gravity_ * best) * best < b.y - radius_))
     consider(time_to_floor(b.y, b.vy, gravity_, radius_), kPiston);
-  queue_.update(i, b.t + best, PendingEvent{partner, partner_collisions});
+  queue_.update(i, b.t + best, PendingEvent{partner, partner_collisions, shell});
 }
 
 StopReason Engine::run_until(double t_target) {
@@ -245,9 +245,9 @@ StopReason Engine::advance_to(double t_stop) {
 
 // Large systems miss cache on every event, so the data of coming events is fetched in stages,
 // each using what the previous one brought: while the bucket ahead is walked, its events (the
-// queue's records); when it starts draining, the particles, shells and lists of its events and
-// of their partners; for the likely next event (the runner-up), the particles on its list and
-// on its partner's list.
+// queue's records, which hold the shells); when it starts draining, the particles and lists of
+// its events and of their partners, and the partners' records; for the likely next event (the
+// runner-up), the particles on its list and on its partner's list.
 void Engine::prefetch_event_data() {
   queue_.prefetch_next_bucket();
   if (queue_.drained_buckets() != prefetched_bucket_) {
@@ -255,12 +255,12 @@ void Engine::prefetch_event_data() {
     for (int32_t m = 0, n = queue_.current_count(); m < n; ++m) {
       const int32_t k = queue_.current_id(m);
       __builtin_prefetch(&bodies_[k]);
-      __builtin_prefetch(&shells_[k]);
       __builtin_prefetch(neighbours_.ids(k));
       const int32_t q = queue_.event(k).what.partner;
       if (q >= 0) {
         __builtin_prefetch(&bodies_[q]);
         __builtin_prefetch(neighbours_.ids(q));
+        queue_.prefetch_event(q);
       }
     }
   }
@@ -444,8 +444,9 @@ bool Engine::rebuild_neighbours(int32_t i, double t, StopReason& stop) {
   Body& b = bodies_[i];
   neighbours_.unlink_all(i);
   grid_.remove(i, b.cell);
-  shells_[i] = ShellCentre{b.x, b.y - frame_.y(t)};
-  b.cell = grid_.cell(grid_.column_of(b.x), grid_.row_of(shells_[i].y));
+  ShellCentre& own = queue_.payload(i).shell;
+  own = ShellCentre{b.x, b.y - frame_.y(t)};
+  b.cell = grid_.cell(grid_.column_of(b.x), grid_.row_of(own.y));
   grid_.insert(i, b.cell);
   ++counters_.shell_crossings;
   if (link_neighbours(i) < 0) return true;
@@ -462,12 +463,12 @@ bool Engine::rebuild_neighbours(int32_t i, double t, StopReason& stop) {
 // own (cells are >= sigma + 2h, so the 3x3 block around its cell holds them all). Returns -1,
 // or a particle that found a list full.
 int32_t Engine::link_neighbours(int32_t i) {
-  const ShellCentre& own = shells_[i];
+  const ShellCentre& own = shell(i);
   const int32_t cy = bodies_[i].cell / grid_.nx, cx = bodies_[i].cell - cy * grid_.nx;
   for (int32_t r = std::max(cy - 1, 0); r <= std::min(cy + 1, grid_.ny - 1); ++r)
     for (int32_t c = std::max(cx - 1, 0); c <= std::min(cx + 1, grid_.nx - 1); ++c)
       for (int32_t j = grid_.head[grid_.cell(c, r)]; j >= 0; j = grid_.next[j])
-        if (j != i && shells_within(shells_[j].x - own.x, shells_[j].y - own.y, shell_half_width_, list_sigma_) &&
+        if (j != i && shells_within(shell(j).x - own.x, shell(j).y - own.y, shell_half_width_, list_sigma_) &&
             !neighbours_.link(i, j))
           return j;
   return -1;
@@ -513,8 +514,7 @@ SnapshotContext Engine::context() const {
 }
 
 size_t Engine::bytes() const {
-  return bodies_.capacity() * sizeof(Body) +
-         shells_.capacity() * sizeof(ShellCentre) + neighbours_.bytes() + grid_.bytes() + queue_.bytes();
+  return bodies_.capacity() * sizeof(Body) + neighbours_.bytes() + grid_.bytes() + queue_.bytes();
 }
 
 }  // namespace fallens

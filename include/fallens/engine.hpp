@@ -91,15 +91,19 @@ class Engine {
     uint32_t collisions;  // bumped at each collision: invalidates others' events with it
     int32_t cell;
   };
-  struct PendingEvent {  // what a particle's pending event is, beside its time (in the queue)
-    int32_t partner;              // particle id >= 0, or an EventKind < 0
-    uint32_t partner_collisions;  // the partner's counter when this was predicted
-  };
   enum EventKind : int32_t {
     kLeftWall = -1, kRightWall = -2, kPiston = -3, kShellExit = -4, kNone = -5,
   };
   struct ShellCentre {
     double x, y;  // y in the shell frame: the centre is at height y + frame_.y(t)
+  };
+  // What the queue holds for a particle beside its pending event's time. The shell centre
+  // rides along because every prediction reads it and then writes the event: one cache line
+  // serves both (in large systems a separate array cost a miss per prediction).
+  struct PendingEvent {
+    int32_t partner;              // particle id >= 0, or an EventKind < 0
+    uint32_t partner_collisions;  // the partner's counter when this was predicted
+    ShellCentre shell;            // the particle's shell, kept through re-predictions
   };
   // All shells move together with one vertical motion, chosen to follow the pile's mean fall,
   // so a pile falling as a whole leaves its shells rarely. A common motion keeps the distances
@@ -137,6 +141,7 @@ class Engine {
   bool watchdog(double t, StopReason& stop);
   void prefetch_event_data();
   void prefetch_neighbours(int32_t i);
+  [[nodiscard]] const ShellCentre& shell(int32_t i) const { return queue_.event(i).what.shell; }
   template <class Who>
   bool within_overlap_tolerance(double overlap, double t, StopReason& stop, Who who);
   void notify(const CollisionRecord& record);
@@ -149,7 +154,6 @@ class Engine {
   WallFrictionMap relax_wall_{kElasticSmooth};
   Phase phase_{};
   std::vector<Body> bodies_;
-  std::vector<ShellCentre> shells_;
   ShellFrame frame_;
   int64_t frame_crossings_ = 0;       // shell crossings when the frame was last set
   NeighbourLists neighbours_;

@@ -36,8 +36,14 @@ struct NoPayload {};
 
 template <class Payload = NoPayload>
 class EventQueue {
+  // A record whose size is a power of two up to a cache line is aligned to its size, so that
+  // none straddles two lines.
+  static constexpr size_t kEventBytes = sizeof(double) + sizeof(Payload);
+  static constexpr size_t kEventAlignment =
+      (kEventBytes & (kEventBytes - 1)) == 0 && kEventBytes <= 64 ? kEventBytes : alignof(double);
+
  public:
-  struct Event {
+  struct alignas(kEventAlignment) Event {
     double time = kNever;
     Payload what{};
   };
@@ -64,6 +70,8 @@ class EventQueue {
   }
 
   [[nodiscard]] const Event& event(int32_t id) const { return events_[id]; }
+  // The owner's part of the record, to change without refiling (the queue never reads it).
+  [[nodiscard]] Payload& payload(int32_t id) { return events_[id].what; }
   void prefetch_event(int32_t id) const { __builtin_prefetch(&events_[id]); }
 
   [[nodiscard]] int32_t top() {
