@@ -58,9 +58,9 @@ static PaperFigures run_paper(uint64_t seed) {
           static_cast<double>(engine.bytes())};
 }
 
-struct SizeFigures { double events_per_s, bytes_per_particle, setup_s; int64_t n; };
+struct SizeFigures { double events_per_s, bytes_per_particle, setup_s; int64_t n, events_timed; };
 
-static SizeFigures run_size(int64_t n_target) {
+static SizeFigures run_size(int64_t n_target, double timed_per_particle) {
   Scene s = paper_scene();
   const double d = s.particles.diameter, sp = s.protocol.lattice_spacing;
   // 80 layers hold 40 even rows of k and 40 odd rows of k - 1: N = 40 (2k - 1).
@@ -85,9 +85,10 @@ static SizeFigures run_size(int64_t n_target) {
   advance_events(2.0);  // warm-up: leave the lattice's first ordered collisions behind
   const int64_t e0 = engine.counters().collisions();
   const auto t0 = Clock::now();
-  advance_events(10.0);
+  advance_events(timed_per_particle);
   const double wall = seconds_since(t0);
-  return {(engine.counters().collisions() - e0) / wall, engine.bytes() / n, setup, s.particles.count};
+  const int64_t timed = engine.counters().collisions() - e0;
+  return {static_cast<double>(timed) / wall, engine.bytes() / n, setup, s.particles.count, timed};
 }
 
 struct MemoryFigures { double dependent_ns, independent_ns; };
@@ -123,15 +124,21 @@ int main(int argc, char** argv) {
   bool sizes = true;
   int64_t max_n = 1000000;
   int64_t only_n = 0;
+  double timed_per_particle = 10.0;
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--paper-only")) sizes = false;
     else if (!std::strcmp(argv[a], "--max-n") && a + 1 < argc) max_n = std::atoll(argv[++a]);
     else if (!std::strcmp(argv[a], "--size") && a + 1 < argc) only_n = std::atoll(argv[++a]);
+    else if (!std::strcmp(argv[a], "--events-per-particle") && a + 1 < argc)
+      timed_per_particle = std::max(0.1, std::atof(argv[++a]));
     else {
       std::printf("usage: fallens-bench [--repeat R] [--paper-only] [--max-n N] [--size N]\n"
+                  "                     [--events-per-particle E]\n"
                   "Prints engine figures as `name value unit`, medians over R runs.\n"
-                  "  --size N  only the size series point N (1000, 10000, 100000 or 1000000)\n");
+                  "  --size N  only the size series point N (1000, 10000, 100000 or 1000000)\n"
+                  "  --events-per-particle E  collisions timed per particle in the size series\n"
+                  "            (default 10; bench/cache_lines.sh differences two values)\n");
       return std::strcmp(argv[a], "--help") ? 2 : 0;
     }
   }
@@ -159,7 +166,7 @@ int main(int argc, char** argv) {
     std::vector<double> rate, setup;
     SizeFigures f{};
     for (int r = 0; r < repeat; ++r) {
-      f = run_size(n);
+      f = run_size(n, timed_per_particle);
       rate.push_back(f.events_per_s);
       setup.push_back(f.setup_s);
     }
@@ -167,6 +174,7 @@ int main(int argc, char** argv) {
     std::printf("size.%lld.events_per_s %.4g events/s\n", (long long)n, median(rate));
     std::printf("size.%lld.bytes_per_particle %.4g B\n", (long long)n, f.bytes_per_particle);
     std::printf("size.%lld.setup_s %.4g s\n", (long long)n, median(setup));
+    std::printf("size.%lld.events_timed %lld events\n", (long long)n, (long long)f.events_timed);
     std::fflush(stdout);
     if (n == 1000) rate_1000 = median(rate);
     if (n == 1000000) {

@@ -123,6 +123,30 @@ TEST(EventQueue, CarriesEachIdsPayload) {
   EXPECT_EQ(q.event(2).what.stamp, 9u);
 }
 
+// The owner's part of a record changes in place: the time, the order and the filing stay.
+// A payload whose record is 32 bytes is aligned to 32, so no record straddles a cache line.
+TEST(EventQueue, PayloadChangesInPlace) {
+  struct What { int32_t partner; uint32_t stamp; double x, y; };
+  static_assert(alignof(EventQueue<What>::Event) == 32 && sizeof(EventQueue<What>::Event) == 32);
+  EventQueue<What> q(3);
+  q.update(0, 2.0, What{7, 1, 0.5, 0.25});
+  q.update(1, 1.0, What{-3, 2, 0.0, 0.0});
+  q.update(2, 3.0, What{0, 9, 0.0, 0.0});
+  ASSERT_EQ(q.top(), 1);
+  q.payload(0).x = 4.5;
+  q.payload(1).stamp = 11;
+  EXPECT_EQ(q.top(), 1);
+  EXPECT_EQ(q.top_time(), 1.0);
+  EXPECT_EQ(q.event(1).what.stamp, 11u);
+  EXPECT_EQ(q.event(0).time, 2.0);
+  EXPECT_EQ(q.event(0).what.x, 4.5);
+  EXPECT_EQ(q.event(0).what.y, 0.25);
+  q.update(1, kNever, q.event(1).what);  // take 1 out: 0 comes next, its payload as changed
+  EXPECT_EQ(q.top(), 0);
+  EXPECT_EQ(q.event(0).what.x, 4.5);
+  EXPECT_EQ(q.event(0).what.partner, 7);
+}
+
 // Lazy deletion leaves an entry behind at every update; with many updates between pops (near
 // and far, into the lists and the overflow) the entries stay bounded by 2 per id and the order
 // stays exact.
