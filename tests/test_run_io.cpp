@@ -141,16 +141,19 @@ class RunIo : public ::testing::Test {
     return names;
   }
 
+  // runs.h5 holding `r` as runs/000000, with the sample scene.
+  void write_sample_file(const RunResult& r) const {
+    h5::File f = h5::File::create(path("runs.h5"));
+    h5::Group g = f.root().create_group("runs/000000");
+    write_run(g, r, sample_scene_yaml());
+  }
+
   fs::path dir_;
 };
 
 TEST_F(RunIo, FullRunRoundTripsExactly) {
   const RunResult r = full_sample_run(sample_scene());
-  {
-    h5::File f = h5::File::create(path("runs.h5"));
-    h5::Group g = f.root().create_group("runs/000000");
-    write_run(g, r, sample_scene_yaml());
-  }
+  write_sample_file(r);
   const h5::File f = h5::File::open_read(path("runs.h5"));
   const h5::Group g = f.root().open_group("runs/000000");
   expect_equal(read_run(g), r);
@@ -163,11 +166,7 @@ TEST_F(RunIo, FullRunRoundTripsExactly) {
 // The indicators alone (what the ensemble's target needs) match the full read, without series.
 TEST_F(RunIo, IndicatorsReadAloneMatchTheFullRun) {
   const RunResult r = full_sample_run(sample_scene());
-  {
-    h5::File f = h5::File::create(path("runs.h5"));
-    h5::Group g = f.root().create_group("runs/000000");
-    write_run(g, r, sample_scene_yaml());
-  }
+  write_sample_file(r);
   const h5::File f = h5::File::open_read(path("runs.h5"));
   const RunResult i = read_run_indicators(f.root().open_group("runs/000000"));
   EXPECT_EQ(i.status, r.status);
