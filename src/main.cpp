@@ -45,6 +45,23 @@ constexpr const char* kOverview =
 
 std::string default_output(const std::string& input) { return fs::path(input).stem().string() + ".h5"; }
 
+// Command-line mistakes are bad input like any other: "fallens: REASON" and exit code 2, as the
+// overview promises, not CLI11's own codes (106, 109, ...). --help and --version still exit 0.
+// Returns the exit code to stop with, or -1 to go on.
+int parse_command_line(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "fallens: " << e.what() << "\nRun '" << app.get_name() << " --help' for the options.\n";
+    return kExitUsage;
+  }
+  return -1;
+}
+
 void print_run_summary(const RunResult& r, const std::string& output) {
   const int64_t events = r.pair_collisions + r.wall_collisions + r.piston_collisions;
   std::printf("\nstatus          %s%s%s\n", r.status.c_str(), r.message.empty() ? "" : ": ", r.message.c_str());
@@ -89,7 +106,7 @@ int cmd_run(int argc, char** argv) {
   app.add_option("-o,--output", output, "output file (default: SCENE name with .h5)");
   app.add_option("--seed", seed, "override the scene's seed")->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "no progress line");
-  CLI11_PARSE(app, argc, argv);
+  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
   Scene scene = load_scene_file(scene_path);
   if (seed >= 0) scene.protocol.seed = static_cast<uint64_t>(seed);
   if (output.empty()) output = default_output(scene_path);
@@ -115,7 +132,7 @@ int cmd_plan(int argc, char** argv) {
   CLI::App app{"Print the expanded run table of an ensemble (index, sweep values, seed); run nothing.", "fallens plan"};
   std::string path;
   app.add_option("ensemble", path, "ensemble YAML file")->required();
-  CLI11_PARSE(app, argc, argv);
+  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
   std::cout << format_plan(load_ensemble_file(path));
   return kExitOk;
 }
@@ -126,7 +143,7 @@ int cmd_merge(int argc, char** argv) {
   std::vector<std::string> shards;
   app.add_option("output", output, "merged file")->required();
   app.add_option("shards", shards, "shard files (fallens ENSEMBLE --shard I/N)")->required()->check(CLI::ExistingFile);
-  CLI11_PARSE(app, argc, argv);
+  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
   return merge_shards(output, shards);
 }
 
@@ -139,7 +156,7 @@ int cmd_ensemble(int argc, char** argv) {
   app.add_flag("--resume", opt.resume, "reuse the runs already checkpointed in OUTPUT.d/; exit at once if OUTPUT is complete");
   app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
   app.set_version_flag("--version", "fallens " FALLENS_VERSION);
-  CLI11_PARSE(app, argc, argv);
+  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0;
@@ -182,6 +199,12 @@ int main(int argc, char** argv) {
     if (first == "run") return cmd_run(argc - 1, argv + 1);
     if (first == "plan") return cmd_plan(argc - 1, argv + 1);
     if (first == "merge") return cmd_merge(argc - 1, argv + 1);
+    // A mistyped command ("fallens rn x.yaml") would otherwise be read as an ensemble file name.
+    if (first[0] != '-' && first.find_first_of("./") == std::string::npos && !fs::exists(first)) {
+      std::cerr << "fallens: unknown command '" << first
+                << "' (commands: run, plan, merge, or an ensemble YAML file)\nRun 'fallens --help' for the usage.\n";
+      return kExitUsage;
+    }
     return cmd_ensemble(argc, argv);
   } catch (const ConfigError& e) {
     std::cerr << "fallens: " << e.what() << "\n";

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `fallens run` and `fallens plan` from the outside: each bad-input class gives its exact message
-# and exit code 2; a small scene runs, prints its summary and writes a valid file.
+# and exit code 2 (command-line mistakes too, not CLI11's own codes); a small scene runs, prints
+# its summary and writes a valid file.
 # Usage: test_cli.sh FALLENS
 set -euo pipefail
 FALLENS=$(readlink -f "$1")
@@ -41,4 +42,9 @@ ls small.h5.partial-* 2>/dev/null && fail "a partial file was left behind"
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
 expect 2 "Usage" -- "$FALLENS"
+expect 2 "fallens: The following argument was not expected: --frob" -- "$FALLENS" run small.yaml --frob
+expect 2 "fallens: scene is required" -- "$FALLENS" run
+expect 2 "fallens: ensemble is required" -- "$FALLENS" plan
+expect 2 "fallens: unknown command 'rn' (commands: run, plan, merge, or an ensemble YAML file)" -- "$FALLENS" rn small.yaml
+expect 0 "Usage: fallens run" -- "$FALLENS" run --help
 echo "ALL OK"
