@@ -30,8 +30,10 @@ if(BUILD_TESTING)
 endif()
 
 if(BUILD_TESTING)
-  # The command line from outside: bad-input messages and exit codes, a small run.
-  add_test(NAME cli_run COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli.sh $<TARGET_FILE:fallens>)
+  # The command line from outside: bad-input messages and exit codes, a small run, and
+  # tools/compare_runs.py on run files.
+  add_test(NAME cli_run COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli.sh $<TARGET_FILE:fallens>
+                                ${FALLENS_PYTHON} ${PROJECT_SOURCE_DIR}/tools/compare_runs.py)
   set_tests_properties(cli_run PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 unset(_fallens_root)

@@ -3,10 +3,11 @@
 
     tools/compare_runs.py A.h5 B.h5
 
-Compares every group, dataset and attribute under /runs/* (both files must hold the same
-set of run groups), skipping anything inside a subgroup named `timing` (wall time, CPU
-seconds, host: they differ from run to run). /summary, /h5md and root attributes are not
-per-run data and are not compared. Numbers and strings must be exactly equal; NaN equals
+Compares every group, dataset and attribute under /runs/* of two ensemble files (both must
+hold the same set of run groups), or under /run of two `fallens run` files, skipping anything
+inside a subgroup named `timing` (wall time, CPU seconds, host: they differ from run to run).
+/summary, /h5md and root attributes are not per-run data and are not compared (a run file's
+/particles and /observables are links to its /run). Numbers and strings must be exactly equal; NaN equals
 NaN. Each difference is printed as `RUN  OBJECT  REASON`.
 
 Exit status: 0 identical (prints `identical: K runs`), 1 differences, 2 unreadable file or
@@ -174,28 +175,40 @@ def main():
         return 2
 
 
+RUN_FILE = "run"   # the one run of a `fallens run` file, at /run
+
+
+def run_groups(f):
+    """{name: object} of the runs in a file: /runs/* of an ensemble file, /run of a run file."""
+    g = f.get("runs")
+    if isinstance(g, h5py.Group):
+        return {name: g[name] for name in g}
+    if "run" in f:
+        return {RUN_FILE: f["run"]}
+    return None
+
+
 def compare(fa, fb):
     ndiff = 0
 
     def report(run, path, obj, why):
         nonlocal ndiff
         ndiff += 1
-        where = "/runs/" + run + ("/" + path if path else "") + (obj if obj else "")
+        where = (("/run" if run == RUN_FILE else "/runs/" + run) + ("/" + path if path else "")
+                 + (obj if obj else ""))
         print(f"{run or '-'}  {where}  {why}")
 
     runs = []
     for f, name in ((fa, "A"), (fb, "B")):
-        g = f.get("runs")
-        if not isinstance(g, h5py.Group):
-            report("", "", "", f"{name} ({f.filename}) has no /runs group")
-            runs.append(set())
-        else:
-            runs.append(set(g))
-    for run in sorted(runs[0] | runs[1]):
+        runs.append(run_groups(f))
+        if runs[-1] is None:
+            report("", "", "", f"{name} ({f.filename}) has neither a /runs nor a /run group")
+            runs[-1] = {}
+    for run in sorted(set(runs[0]) | set(runs[1])):
         if run not in runs[0] or run not in runs[1]:
             report(run, "", "", "run only in " + ("A" if run in runs[0] else "B"))
             continue
-        ra, rb = fa["runs"][run], fb["runs"][run]
+        ra, rb = runs[0][run], runs[1][run]
         if not (isinstance(ra, h5py.Group) and isinstance(rb, h5py.Group)):
             report(run, "", "", f"{kind(ra)} != {kind(rb)}" if kind(ra) != kind(rb)
                    else "not a group")

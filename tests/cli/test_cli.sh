@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # `fallens run` and `fallens plan` from the outside: each bad-input class gives its exact message
 # and exit code 2 (command-line mistakes too, not CLI11's own codes); a small scene runs, prints
-# its summary and writes a valid file.
-# Usage: test_cli.sh FALLENS
+# its summary and writes a valid file; tools/compare_runs.py finds two runs of one seed equal and
+# of two seeds different.
+# Usage: test_cli.sh FALLENS PYTHON COMPARE_RUNS_PY
 set -euo pipefail
 FALLENS=$(readlink -f "$1")
+PY=$2
+COMPARE=$(readlink -f "$3")
 W=$(mktemp -d /tmp/fallens-cli-test.XXXXXX)
 trap 'rm -rf "$W"' EXIT
 cd "$W"
@@ -39,6 +42,10 @@ printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end:
 expect 0 "energy residual not measured (the scene's measure block has no energy)" -- "$FALLENS" run no-energy.yaml -o no-energy.h5
 h5dump -H small.h5 >/dev/null || fail "small.h5 unreadable"
 ls small.h5.partial-* 2>/dev/null && fail "a partial file was left behind"
+expect 0 "energy residual" -- "$FALLENS" run small.yaml -o again.h5 --seed 4 -q
+expect 0 "energy residual" -- "$FALLENS" run small.yaml -o other.h5 --seed 5 -q
+expect 0 "identical: 1 runs" -- "$PY" "$COMPARE" small.h5 again.h5
+expect 1 "run  /run@v_rms_t0  attribute " -- "$PY" "$COMPARE" small.h5 other.h5
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
 expect 2 "Usage" -- "$FALLENS"
