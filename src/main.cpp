@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -97,18 +98,32 @@ void print_run_summary(const RunResult& r, const std::string& output) {
   std::printf("output          %s\n", output.c_str());
 }
 
+// Ctrl-C or SIGTERM during `fallens run`: the first ends the run at its next 1% step and the file
+// is still written (status "interrupted"); a second one ends the process at once.
+volatile std::sig_atomic_t g_run_signal = 0;
+extern "C" void on_run_signal(int sig) {
+  g_run_signal = sig;
+  std::signal(sig, SIG_DFL);
+}
+
 int cmd_run(int argc, char** argv) {
   CLI::App app{"Simulate one scene and write an HDF5 (H5MD 1.1) file with what it measures.", "fallens run"};
   std::string scene_path, output;
-  int64_t seed = -1;
+  uint64_t seed = 0;
   bool quiet = false;
   app.add_option("scene", scene_path, "scene YAML file (see scenes/duran1996.yaml)")->required();
   app.add_option("-o,--output", output, "output file (default: SCENE name with .h5)");
-  app.add_option("--seed", seed, "override the scene's seed")->check(CLI::NonNegativeNumber);
+  const CLI::Option* seed_option = app.add_option("--seed", seed, "override the scene's seed (0 .. 2^64-1)")
+                                      ->check(CLI::Validator(
+                                          [](const std::string& v) {
+                                            return v.find('-') == std::string::npos ? std::string()
+                                                                                     : "must be >= 0, got " + v;
+                                          },
+                                          "UINT64"));
   app.add_flag("-q,--quiet", quiet, "no progress line");
   if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
   Scene scene = load_scene_file(scene_path);
-  if (seed >= 0) scene.protocol.seed = static_cast<uint64_t>(seed);
+  if (seed_option->count() > 0) scene.protocol.seed = seed;
   if (output.empty()) output = default_output(scene_path);
   h5::require_writable(output);  // fail now, not after the run
   RunOptions options;
@@ -120,11 +135,15 @@ int cmd_run(int argc, char** argv) {
                    p.wall_seconds > 0 ? p.collisions / p.wall_seconds : 0.0, eta);
     };
   }
+  options.stop_requested = [] { return g_run_signal != 0; };
+  std::signal(SIGINT, on_run_signal);
+  std::signal(SIGTERM, on_run_signal);
   const RunResult result = run_scene(scene, options);
   if (options.progress) std::fprintf(stderr, "\n");
   const char* user = std::getenv("USER");
   write_run_file(output, result, scene_to_yaml(scene), run_file_info(scene, user ? user : "unknown"));
   print_run_summary(result, output);
+  if (result.status == "interrupted") return g_run_signal == SIGINT ? kExitInterrupted : kExitTerminated;
   return result.status == "ok" ? kExitOk : kExitRunsFailed;
 }
 

@@ -125,6 +125,26 @@ TEST(RunScene, ProgressReportsChangeNothing) {
   EXPECT_EQ(std::memcmp(&plain.fall.gamma, &watched.fall.gamma, sizeof(double)), 0);
 }
 
+// Ctrl-C on `fallens run`: the run ends at the step where the stop was asked for, with status
+// "interrupted", and what was measured up to then is the plain run's data up to then.
+TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
+  const Scene scene = small_scene(true);
+  const RunResult plain = run_scene(scene);
+  int asked = 0;
+  RunOptions options;
+  options.stop_requested = [&] { return ++asked == 60; };
+  const RunResult stopped = run_scene(scene, options);
+  EXPECT_EQ(asked, 60);
+  EXPECT_EQ(stopped.status, "interrupted");
+  EXPECT_EQ(stopped.message, "stopped on request at t = 0.014000 s");
+  EXPECT_DOUBLE_EQ(stopped.end_time, -0.01 + 0.04 * 60 / 100);  // step 60 of 100 over [-0.01, 0.03]
+  EXPECT_LT(stopped.pair_collisions, plain.pair_collisions);
+  ASSERT_FALSE(stopped.top.h_top.empty());
+  ASSERT_LT(stopped.top.h_top.size(), plain.top.h_top.size());
+  for (size_t k = 0; k < stopped.top.h_top.size(); ++k)
+    EXPECT_EQ(std::memcmp(&stopped.top.h_top[k], &plain.top.h_top[k], sizeof(double)), 0) << "sample " << k;
+}
+
 TEST(RunScene, FrictionalWallsHoldThePileBack) {
   Scene scene = small_scene(false);
   scene.measure.top.enabled = true;
