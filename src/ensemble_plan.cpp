@@ -366,7 +366,10 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
     const Item* value = t.get("value");
     if (!value) r.fail(*target, "missing key 'value'");
     plan.target = StandardErrorTarget{r.string(*quantity), r.number(*value, Range::kPositive)};
-    if (plan.target->quantity.empty()) r.fail(*quantity, "must not be empty");
+    // The runner stops a point once the standard error of the mean of this headline quantity
+    // reaches the value; only these two are headline numbers of every run.
+    if (plan.target->quantity != "gamma" && plan.target->quantity != "K_mu_w")
+      r.fail(*quantity, "must be gamma or K_mu_w, got '" + plan.target->quantity + "'");
   }
   plan.output = plan.name + ".h5";
   if (const Item* output = f.get("output")) {

@@ -126,7 +126,7 @@ struct PlanInfo {  // what the final file needs to know of the plan
 };
 
 double target_quantity_of(const RunImage& image, const std::string& quantity) {
-  const double v = quantity == "K_mu_w" ? image.K_mu_w : image.gamma;
+  const double v = quantity == "K_mu_w" ? image.K_mu_w : image.gamma;  // the plan allows only these two
   return image.status == "ok" && std::isfinite(v) ? v : std::nan("");
 }
 

@@ -281,6 +281,8 @@ TEST(EnsemblePlan, EnsembleLevelErrors) {
             "wider key first");
   EXPECT_EQ(error_of(kTiny + "target_standard_error: {quantity: gamma, value: -1}\n"),
             "ens.yaml:5: target_standard_error.value: must be > 0, got -1");
+  EXPECT_EQ(error_of(kTiny + "target_standard_error: {quantity: gamm, value: 0.01}\n"),
+            "ens.yaml:5: target_standard_error.quantity: must be gamma or K_mu_w, got 'gamm'");
   EXPECT_EQ(error_of("seeds: [1]\nparticles: {count: 5}\n"),
             "ens.yaml:1: ensemble: missing key 'scene' or 'scene_file': an ensemble names its base "
             "scene (is this a scene file?)");
