@@ -1,4 +1,4 @@
-"""Readers for fallens HDF5 files (layout: docs/hdf5-layout.md), shared by the python tools.
+"""Readers for fallens HDF5 files (layout: README.md, "HDF5 layout"), shared by the python tools.
 
     import fallens_h5
     run, params = fallens_h5.read_run_file("run.h5")     # a single-run file

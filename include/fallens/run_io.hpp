@@ -1,6 +1,6 @@
 #pragma once
 // One run in HDF5: the run group (a single-run file's /run, an ensemble file's /runs/NNNNNN) and
-// the single-run H5MD 1.1 file that `fallens run` writes. The layout is docs/hdf5-layout.md.
+// the single-run H5MD 1.1 file that `fallens run` writes. The layout is in README.md, "HDF5 layout".
 //
 // A run group holds what the scene asked for and nothing it did not: a measurement whose
 // RunResult part is empty is not written, and reads back empty. Everything that depends on the
