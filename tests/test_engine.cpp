@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include "fallens/initial_state.hpp"
@@ -97,17 +99,38 @@ TEST(Engine, RelaxedLatticeHasNoOverlap) {
 
 TEST(Engine, SameSeedGivesBitIdenticalStates) {
   Scene s = small_pile(300);
+  struct Outcome {
+    Snapshot snap;
+    double time;
+    EngineCounters counters;
+  };
   const auto run = [&](uint64_t seed) {
     s.protocol.seed = seed;
     Engine e(s, build_initial_state(s));
     EXPECT_TRUE(e.run().ok());
-    return e.snapshot();
+    return Outcome{e.snapshot(), e.time(), e.counters()};
   };
-  const Snapshot a = run(7), b = run(7), c = run(8);
-  ASSERT_EQ(a.x.size(), b.x.size());
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(double)), 0);
-  EXPECT_NE(std::memcmp(a.x.data(), c.x.data(), a.x.size() * sizeof(double)), 0);
+  const Outcome a = run(7), b = run(7), c = run(8);
+  const auto same_bits = [](const std::vector<double>& u, const std::vector<double>& v) {
+    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
+  };
+  ASSERT_EQ(a.snap.x.size(), 300u);
+  EXPECT_TRUE(same_bits(a.snap.x, b.snap.x));
+  EXPECT_TRUE(same_bits(a.snap.y, b.snap.y));
+  EXPECT_TRUE(same_bits(a.snap.vx, b.snap.vx));
+  EXPECT_TRUE(same_bits(a.snap.vy, b.snap.vy));
+  EXPECT_TRUE(same_bits(a.snap.w, b.snap.w));
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.counters.pair_collisions, b.counters.pair_collisions);
+  EXPECT_EQ(a.counters.wall_collisions, b.counters.wall_collisions);
+  EXPECT_EQ(a.counters.piston_collisions, b.counters.piston_collisions);
+  EXPECT_EQ(a.counters.shell_crossings, b.counters.shell_crossings);
+  EXPECT_EQ(a.counters.stale_events, b.counters.stale_events);
+  EXPECT_EQ(a.counters.tc_collisions, b.counters.tc_collisions);
+  EXPECT_EQ(a.counters.energy_dissipated, b.counters.energy_dissipated);
+  EXPECT_EQ(a.counters.max_overlap, b.counters.max_overlap);
+  // Another seed starts from other velocities, so the states part.
+  EXPECT_FALSE(same_bits(a.snap.x, c.snap.x));
 }
 
 TEST(Engine, ObserversDoNotChangeTheRun) {
@@ -159,8 +182,10 @@ TEST(Engine, DissipationNeverCreatesEnergy) {
 }
 
 // A dense dissipative pile kept on the piston (eps = 0.3, mu = 1 everywhere) until t = 0.5 s.
-Scene dense_dissipative_pile(int64_t n, double t_c) {
-  Scene s = small_pile(n);
+// The runs with and without the TC model differ only in t_c, so they share this pile of N.
+constexpr int64_t kDensePile = 400;
+Scene dense_dissipative_pile(double t_c) {
+  Scene s = small_pile(kDensePile);
   const ContactCoefficients c{0.3, 1.0, 0.2};
   s.pair = s.piston = c;
   s.left_wall = s.right_wall = WallFrictionMap(c);
@@ -172,7 +197,7 @@ Scene dense_dissipative_pile(int64_t n, double t_c) {
 
 TEST(Engine, DenseDissipativePileWithTcModelRunsToHalfASecond) {
   // t_c = 5e-4 s keeps this test fast; the stress suite and the t_c study cover small t_c.
-  const Scene s = dense_dissipative_pile(200, 5e-4);
+  const Scene s = dense_dissipative_pile(5e-4);
   Engine e(s, build_initial_state(s));
   const StopReason stop = e.run();
   EXPECT_TRUE(stop.ok()) << stop.message;
@@ -182,14 +207,24 @@ TEST(Engine, DenseDissipativePileWithTcModelRunsToHalfASecond) {
 }
 
 TEST(Engine, DenseDissipativePileWithoutTcModelStopsWithCollapse) {
-  const Scene s = dense_dissipative_pile(400, 0.0);
+  const Scene s = dense_dissipative_pile(0.0);
   Engine e(s, build_initial_state(s));
   const StopReason stop = e.run();
   EXPECT_EQ(stop.status, RunStatus::kInelasticCollapse) << stop.message;
   EXPECT_LT(e.time(), 0.5);
-  // Bounded: the watchdog looks at every block of max(10^4, 10 N) events.
+  EXPECT_EQ(stop.time, e.time());
+  // Bounded: the watchdog looks at every block of max(10^4, 10 N) = 10^4 events.
   EXPECT_LT(e.counters().collisions(), 50'000'000);
-  EXPECT_NE(stop.message.find("TC model is off"), std::string::npos);
+  // The block's span is the one number the test cannot know in advance; it must be below the
+  // 10^4 sqrt(d/g) / (10^6 N) that the default rate limit allows.
+  double span = 0.0;
+  ASSERT_EQ(std::sscanf(stop.message.c_str(), "%*d events within %lf s", &span), 1) << stop.message;
+  EXPECT_LT(span, 1e4 * s.time_unit() / (1e6 * kDensePile));
+  std::ostringstream expected;
+  expected << "10000 events within " << span << " s at t = " << stop.time
+           << " s (limit 1e+06 events per particle per sqrt(d/g)); the TC model is off (t_c = 0) in a "
+              "dissipative phase";
+  EXPECT_EQ(stop.message, expected.str());
 }
 
 TEST(Engine, RelaxationKeepsSpinsZeroAndPistonPresent) {

@@ -93,7 +93,8 @@ TEST_F(H5File, AttributesOfAllThreeTypes) {
     g.set_attr("count", size_t{7});      // unsigned that fits
     g.set_attr("status", "running");     // const char*: a string, not a bool
     g.set_attr("status", std::string("done\nline 2"));  // replaces
-    EXPECT_THROW(g.set_attr("huge", UINT64_MAX), Error);
+    EXPECT_EQ(error_of([&] { g.set_attr("huge", UINT64_MAX); }),
+              "h5: cannot write attribute 'huge' of '/run' in '" + at("a.h5") + "': value does not fit int64");
   }
   File f = File::open_read(at("a.h5"));
   const Group g = f.root().open_group("run");
@@ -105,13 +106,16 @@ TEST_F(H5File, AttributesOfAllThreeTypes) {
   EXPECT_EQ(g.attr_int("n"), 3);
   EXPECT_EQ(g.attr_int("count"), 7);
   EXPECT_EQ(g.attr_string("status"), "done\nline 2");
-  EXPECT_THROW(g.attr_double("steps"), Error);
-  EXPECT_THROW(g.attr_int("dt"), Error);
-  EXPECT_THROW(g.attr_string("dt"), Error);
-  const std::string e = error_of([&] { g.attr_double("missing"); });
-  EXPECT_NE(e.find("'missing'"), std::string::npos) << e;
-  EXPECT_NE(e.find("'/run'"), std::string::npos) << e;
-  EXPECT_NE(e.find(at("a.h5")), std::string::npos) << e;
+  const std::string in = "' of '/run' in '" + at("a.h5") + "': ";
+  EXPECT_EQ(error_of([&] { g.attr_double("steps"); }),
+            "h5: cannot read attribute 'steps" + in + "stored type is int64, expected floating point");
+  EXPECT_EQ(error_of([&] { g.attr_int("dt"); }),
+            "h5: cannot read attribute 'dt" + in + "stored type is float64, expected an integer that fits int64");
+  EXPECT_EQ(error_of([&] { g.attr_string("dt"); }),
+            "h5: cannot read attribute 'dt" + in + "stored type is float64, expected a string");
+  // After the last ": " comes HDF5's own innermost error description (here HDF5 1.10).
+  EXPECT_EQ(error_of([&] { g.attr_double("missing"); }),
+            "h5: cannot open attribute 'missing" + in + "can't locate attribute: 'missing'");
 }
 
 TEST_F(H5File, NestedGroupsAndChildren) {
@@ -267,13 +271,17 @@ TEST_F(H5File, MissingDatasetErrorNamesDatasetAndFile) {
   File::create(path).root().create_group("runs/000001");
   const File f = File::open_read(path);
   const Group run = f.root().open_group("runs/000001");
-  const std::string e = error_of([&] { run.read_doubles("h_top"); });
-  EXPECT_EQ(e.rfind("h5: cannot open dataset '/runs/000001/h_top' in '" + path + "'", 0), 0u) << e;
-  const std::string e2 = error_of([&] { f.root().read_string("missing"); });
-  EXPECT_NE(e2.find("'/missing'"), std::string::npos) << e2;
-  EXPECT_NE(e2.find(path), std::string::npos) << e2;
-  const std::string e3 = error_of([&] { File::open_read(at("absent.h5")); });
-  EXPECT_NE(e3.find(at("absent.h5")), std::string::npos) << e3;
+  // After the last ": " comes HDF5's own innermost error description (here HDF5 1.10).
+  EXPECT_EQ(error_of([&] { run.read_doubles("h_top"); }),
+            "h5: cannot open dataset '/runs/000001/h_top' in '" + path + "': object 'h_top' doesn't exist");
+  EXPECT_EQ(error_of([&] { f.root().read_string("missing"); }),
+            "h5: cannot open dataset '/missing' in '" + path + "': object 'missing' doesn't exist");
+  const std::string absent = at("absent.h5");
+  // HDF5's description here lists its open flags, which vary between versions: pin our part and
+  // the OS reason.
+  const std::string e = error_of([&] { File::open_read(absent); });
+  EXPECT_EQ(e.rfind("h5: cannot open file '" + absent + "': unable to open file: name = '" + absent + "', errno = 2", 0), 0u) << e;
+  EXPECT_NE(e.find("No such file or directory"), std::string::npos) << e;
 }
 
 TEST_F(H5File, WrongTypeOrRankThrows) {
@@ -283,20 +291,31 @@ TEST_F(H5File, WrongTypeOrRankThrows) {
   r.write("d", std::vector<double>{1, 2, 3});
   r.write_matrix("m", std::vector<double>{1, 2, 3, 4}, 2, 2);
   r.write_string("s", "text");
-  const std::string e = error_of([&] { r.read_doubles("i"); });
-  EXPECT_NE(e.find("'/i'"), std::string::npos) << e;
-  EXPECT_NE(e.find("int64"), std::string::npos) << e;
-  EXPECT_THROW(r.read_int64s("d"), Error);
-  EXPECT_THROW(r.read_doubles("m"), Error);  // rank 2
-  EXPECT_THROW(r.read_matrix("d"), Error);   // rank 1
-  EXPECT_THROW(r.read_doubles("s"), Error);
-  EXPECT_THROW(r.read_string("d"), Error);
-  EXPECT_THROW(r.read_doubles("runs"), Error);
+  r.create_group("runs");
+  const std::string in = "' in '" + at("t.h5") + "': ";
+  EXPECT_EQ(error_of([&] { r.read_doubles("i"); }),
+            "h5: cannot read dataset '/i" + in + "stored type is int64, expected floating point");
+  EXPECT_EQ(error_of([&] { r.read_int64s("d"); }),
+            "h5: cannot read dataset '/d" + in + "stored type is float64, expected an integer that fits int64");
+  EXPECT_EQ(error_of([&] { r.read_doubles("m"); }),
+            "h5: cannot read dataset '/m" + in + "stored rank is 2, expected 1");
+  EXPECT_EQ(error_of([&] { r.read_matrix("d"); }),
+            "h5: cannot read dataset '/d" + in + "stored rank is 1, expected 2");
+  EXPECT_EQ(error_of([&] { r.read_doubles("s"); }),
+            "h5: cannot read dataset '/s" + in + "stored type is string, expected floating point");
+  EXPECT_EQ(error_of([&] { r.read_string("d"); }),
+            "h5: cannot read dataset '/d" + in + "stored type is float64, expected a string");
+  // A group is not a dataset. This reason and 'name already exists' below are HDF5's own words.
+  EXPECT_EQ(error_of([&] { r.read_doubles("runs"); }), "h5: cannot open dataset '/runs" + in + "not a dataset");
   // Writes that cannot be represented faithfully are refused too.
-  EXPECT_THROW(r.write("d", std::vector<double>{9}), Error);  // exists: no silent replace
-  EXPECT_THROW(r.write_matrix("m2", std::vector<double>{1, 2, 3}, 2, 2), Error);
-  EXPECT_THROW(r.write_string("nul", std::string("a\0b", 3)), Error);
-  EXPECT_THROW(Group{}.read_doubles("x"), Error);  // empty handle
+  EXPECT_EQ(error_of([&] { r.write("d", std::vector<double>{9}); }),  // exists: no silent replace
+            "h5: cannot create dataset '/d" + in + "name already exists");
+  EXPECT_EQ(error_of([&] { r.write_matrix("m2", std::vector<double>{1, 2, 3}, 2, 2); }),
+            "h5: cannot write dataset '/m2" + in + "3 values for a 2x2 matrix");
+  EXPECT_EQ(error_of([&] { r.write_string("nul", std::string("a\0b", 3)); }),
+            "h5: cannot write dataset '/nul" + in + "string contains a NUL byte");
+  // An empty handle has neither a path nor a file to name.
+  EXPECT_EQ(error_of([] { Group{}.read_doubles("x"); }), "h5: cannot open dataset 'x' in '': invalid location ID");
 }
 
 TEST_F(H5File, WritesToReadOnlyFileThrow) {
@@ -304,8 +323,8 @@ TEST_F(H5File, WritesToReadOnlyFileThrow) {
   {
     const File f = File::open_read(at("ro.h5"));
     Group r = f.root();
-    const std::string e = error_of([&] { r.write("x", std::vector<double>{1}); });
-    EXPECT_EQ(e.rfind("h5: cannot create dataset '/x' in '" + at("ro.h5") + "'", 0), 0u) << e;
+    EXPECT_EQ(error_of([&] { r.write("x", std::vector<double>{1}); }),
+              "h5: cannot create dataset '/x' in '" + at("ro.h5") + "': no write intent on file");
   }  // the file stays open (read-only) while any Group of it is alive
   File::open_rw(at("ro.h5")).root().write("x", std::vector<double>{1});
   EXPECT_EQ(File::open_read(at("ro.h5")).root().read_doubles("x"), (std::vector<double>{1}));

@@ -5,6 +5,7 @@
 #include <Random123/philox.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 using namespace fallens;
@@ -41,9 +42,34 @@ TEST(NeighbourLists, FullListRefusesALink) {
   EXPECT_EQ(lists.count(kNeighbourSlots + 1), 0);  // nothing half-linked
 }
 
-// The slot count rests on a packing bound: at the densest packing (a triangular lattice at
-// spacing d) with every shell centre anywhere within h of its particle, no particle has more
-// than kNeighbourSlots neighbours. Checked over random centre offsets.
+namespace {
+
+// Particles of the densest packing, a triangular lattice at spacing d (9 rows of 9), each with
+// its shell centre moved by shift(x, y) from the particle at (x, y) (the central particle, row 0
+// and k = 0, included): how many shells come within sigma = d of the central one.
+template <class Shift>
+int neighbours_of_the_centre(double h, double d, Shift shift) {
+  std::vector<double> cx, cy;
+  for (int row = -4; row <= 4; ++row)
+    for (int k = -4; k <= 4; ++k) {
+      const double x = (k + 0.5 * (row & 1)) * d, y = row * d * std::sqrt(3.0) / 2.0;
+      const auto [sx, sy] = shift(x, y);
+      cx.push_back(x + sx);
+      cy.push_back(y + sy);
+    }
+  const size_t centre = cx.size() / 2;
+  int n = 0;
+  for (size_t j = 0; j < cx.size(); ++j)
+    if (j != centre && shells_within(cx[j] - cx[centre], cy[j] - cy[centre], h, d)) ++n;
+  return n;
+}
+
+}  // namespace
+
+// The slot count rests on a packing bound: at the densest packing with every shell centre
+// anywhere within h of its particle, no particle has more than kNeighbourSlots neighbours.
+// Checked over random centre offsets; the six touching neighbours are always in, since their
+// shells' gap per axis is at most the particles' own.
 TEST(NeighbourLists, DensestPackingFitsTheSlots) {
   const double d = 1.0, h = kShellHalfWidth * d;
   using Rng = r123::Philox4x64;
@@ -51,24 +77,34 @@ TEST(NeighbourLists, DensestPackingFitsTheSlots) {
     const Rng::ctr_type r = Rng()(Rng::ctr_type{{c, 0, 0, 0}}, Rng::key_type{{42, 7}});
     return static_cast<double>(r[lane] >> 11) * 0x1.0p-53;
   };
-  int most = 0;
   uint64_t counter = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    std::vector<double> cx, cy;
-    for (int row = -4; row <= 4; ++row)
-      for (int k = -4; k <= 4; ++k) {
-        const double x = (k + 0.5 * (row & 1)) * d, y = row * d * std::sqrt(3.0) / 2.0;
-        // The offset pushes each centre by up to h per axis, the worst case outward.
-        cx.push_back(x + h * (2.0 * uniform(counter, 0) - 1.0));
-        cy.push_back(y + h * (2.0 * uniform(counter, 1) - 1.0));
-        ++counter;
-      }
-    const size_t centre = cx.size() / 2;  // row 0, k = 0
-    int n = 0;
-    for (size_t j = 0; j < cx.size(); ++j)
-      if (j != centre && shells_within(cx[j] - cx[centre], cy[j] - cy[centre], h, d)) ++n;
-    most = std::max(most, n);
+    const int n = neighbours_of_the_centre(h, d, [&](double, double) {
+      const std::pair<double, double> shift{h * (2.0 * uniform(counter, 0) - 1.0),
+                                            h * (2.0 * uniform(counter, 1) - 1.0)};
+      ++counter;
+      return shift;
+    });
+    ASSERT_LE(n, kNeighbourSlots) << "trial " << trial;
+    ASSERT_GE(n, 6) << "trial " << trial;
   }
-  EXPECT_LE(most, kNeighbourSlots);
-  EXPECT_GE(most, 6);  // the six touching neighbours are always in
+}
+
+// The same lattice with the shells placed to gain neighbours: the central shell at the corner
+// (h, h) of its range and every other shell moved by h per axis towards it. Per axis the gap
+// is the particles' distance less 2h (the half-widths), h (the neighbour's move) and +-h (the
+// central shell's, towards or away): besides the six touching neighbours, the two at
+// (1.5, +-0.866) d get in (gaps 1.5 - 4h = 0.82 and 0.866 - 4h = 0.186 or 0.866 - 2h = 0.526:
+// 0.82^2 + 0.186^2 = 0.707, 0.82^2 + 0.526^2 = 0.949); those at (2, 0) d (gap 2 - 4h = 1.32),
+// (-1.5, +-0.866) d (gap 1.5 - 2h = 1.16 along x) and the rows at +-1.732 d (gap at least
+// 1.732 - 4h = 1.05 along y) stay out: 8, well within the slots.
+TEST(NeighbourLists, DensestPackingWithShellsMovedInwardFitsTheSlots) {
+  const double d = 1.0, h = kShellHalfWidth * d;
+  const auto towards = [h](double from, double to) { return from < to ? h : from > to ? -h : 0.0; };
+  const int n = neighbours_of_the_centre(h, d, [&](double x, double y) {
+    if (x == 0.0 && y == 0.0) return std::pair{h, h};
+    return std::pair{towards(x, h), towards(y, h)};
+  });
+  EXPECT_EQ(n, 8);
+  EXPECT_LE(n, kNeighbourSlots);
 }

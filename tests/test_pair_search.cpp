@@ -102,9 +102,10 @@ TEST(PairSearch, FirstOfEqualTimesWins) {
   for (auto* search : forms()) {
     double best = kNever;
     const int32_t k = search(s.self, s.records.data(), kStride, s.ids.data(), 4, 0.0, 1.0, best);
-    EXPECT_EQ(s.ids[k], s.ids[1]);
-    EXPECT_LE(k, 1);
-    EXPECT_LE(best, 1.0);  // head-on from distance 2 at unit speed: contact at t = 1 at the latest
+    ASSERT_EQ(k, 1);
+    // Head-on from distance 2 at unit speed, sigma = 1: b = -2, c = 3, disc = 4 - 3 = 1, so
+    // t = c / (-b + sqrt(disc)) = 3 / 3 = 1; the random candidates 0 and 2 come later or never.
+    EXPECT_DOUBLE_EQ(best, 1.0);
   }
 }
 

@@ -137,9 +137,15 @@ class RunFiles(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(out, name)))
 
     def test_unreadable_file_is_an_error(self):
-        r = plot(os.path.join(self.tmp.name, "no-such-file.h5"))
+        path = os.path.join(self.tmp.name, "no-such-file.h5")
+        r = plot(path)
         self.assertEqual(r.returncode, 2)
-        self.assertIn("cannot read", r.stderr)
+        # One line: "plot_run.py: cannot read PATH: REASON", REASON being h5py's (the errno text).
+        lines = r.stderr.splitlines()
+        self.assertEqual(len(lines), 1, r.stderr)
+        self.assertTrue(lines[0].startswith(f"plot_run.py: cannot read {path}: "), r.stderr)
+        self.assertIn("No such file or directory", lines[0])
+        self.assertEqual(r.stdout, "")
 
 
 if __name__ == "__main__":

@@ -325,7 +325,8 @@ TEST_F(RunIo, NonexistentDirectoryThrowsNamingThePathBeforeCreatingAnything) {
     write_run_file(file, minimal_sample_run(), "", RunFileInfo{});
     FAIL() << "no exception";
   } catch (const h5::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()),
+              "cannot write output '" + file + "': directory '" + (dir_ / "missing").string() + "' does not exist");
   }
   EXPECT_TRUE(files().empty());
 }

@@ -253,10 +253,12 @@ TEST(Stress, ScaleInvarianceOfGammaAndCracksOverSeeds) {
   const auto [g1, se1] = mean_se(gamma[1]);
   std::printf("  Gamma_0: d = 1e-6 m %.4f +- %.4f, d = 1 m %.4f +- %.4f\n", g0, se0, g1, se1);
   EXPECT_LT(std::fabs(g0 - g1), 3.0 * std::hypot(se0, se1) + 1e-9);
-  if (crack[0].size() >= 2 && crack[1].size() >= 2) {
-    const auto [c0, ce0] = mean_se(crack[0]);
-    const auto [c1, ce1] = mean_se(crack[1]);
-    std::printf("  first-crack height: %.3f +- %.3f vs %.3f +- %.3f h0\n", c0, ce0, c1, ce1);
-    EXPECT_LT(std::fabs(c0 - c1), 3.0 * std::hypot(ce0, ce1) + 1e-9);
-  }
+  // A standard error needs two first cracks at each scale.
+  ASSERT_GE(crack[0].size(), 2u) << "runs that cracked at d = 1e-6 m";
+  ASSERT_GE(crack[1].size(), 2u) << "runs that cracked at d = 1 m";
+  const auto [c0, ce0] = mean_se(crack[0]);
+  const auto [c1, ce1] = mean_se(crack[1]);
+  std::printf("  first-crack height: %.3f +- %.3f (%zu runs) vs %.3f +- %.3f h0 (%zu runs)\n", c0, ce0,
+              crack[0].size(), c1, ce1, crack[1].size());
+  EXPECT_LT(std::fabs(c0 - c1), 3.0 * std::hypot(ce0, ce1) + 1e-9);
 }

@@ -2,7 +2,7 @@
 # `fallens run` and `fallens plan` from the outside: each bad-input class gives its exact message
 # and exit code 2 (command-line mistakes too, not CLI11's own codes); a small scene runs, prints
 # its summary and writes a valid file; tools/compare_runs.py finds two runs of one seed equal and
-# of two seeds different.
+# of two seeds different; SIGINT/SIGTERM end a run with its file written and exit 130/143.
 # Usage: test_cli.sh FALLENS PYTHON COMPARE_RUNS_PY
 set -euo pipefail
 FALLENS=$(readlink -f "$1")
@@ -12,14 +12,34 @@ W=$(mktemp -d /tmp/fallens-cli-test.XXXXXX)
 trap 'rm -rf "$W"' EXIT
 cd "$W"
 fail() { echo "FAIL: $*"; exit 1; }
-expect() {  # expect CODE "MESSAGE" -- command...
+# expect CODE "TEXT" -- command...
+#   CODE 2 with TEXT not "Usage": bad input. stdout must be empty and stderr's first line must be
+#     exactly "fallens: TEXT"; a second line, if any, only the --help hint of command-line
+#     mistakes ("Run 'fallens run --help' for the options.").
+#   otherwise: the exit code, and TEXT a substring of stdout + stderr.
+expect() {
   local code=$1 msg=$2; shift 3
   set +e
-  out=$("$@" 2>&1)
+  "$@" >out.txt 2>err.txt
   got=$?
   set -e
+  out=$(cat out.txt err.txt)
   [ "$got" -eq "$code" ] || fail "$*: exit $got, expected $code: $out"
-  [[ "$out" == *"$msg"* ]] || fail "$*: message '$out' lacks '$msg'"
+  if [ "$code" -eq 2 ] && [ "$msg" != Usage ]; then
+    [ ! -s out.txt ] || fail "$*: bad input wrote to stdout: $(cat out.txt)"
+    local first
+    first=$(head -n 1 err.txt)
+    [ "$first" = "fallens: $msg" ] || fail "$*: stderr line 1 is
+  '$first', expected
+  'fallens: $msg'"
+    if [ "$(wc -l <err.txt)" -gt 1 ]; then
+      [ "$(wc -l <err.txt)" -eq 2 ] || fail "$*: more than two lines on stderr: $(cat err.txt)"
+      tail -n 1 err.txt | grep -qxE "Run 'fallens( [a-z]+)? --help' for the (options|usage)\." \
+        || fail "$*: second stderr line is not the --help hint: $(tail -n 1 err.txt)"
+    fi
+  else
+    [[ "$out" == *"$msg"* ]] || fail "$*: message '$out' lacks '$msg'"
+  fi
   echo "ok: $* -> $code"
 }
 printf 'contacts:\n  eps: 1.2\n' > eps.yaml
@@ -32,11 +52,11 @@ printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end:
 expect 2 "eps.yaml:2: contacts.eps: must be in [0, 1], got 1.2" -- "$FALLENS" run eps.yaml
 expect 2 "overlap.yaml:2: protocol.lattice_spacing_d: must be >= 1 (closer lattice sites would overlap), got 0.9" -- "$FALLENS" run overlap.yaml
 expect 2 "narrow.yaml:1: width_d: must be >= 1 (the container must hold a particle), got 0.5" -- "$FALLENS" run narrow.yaml
-expect 2 "unknown.yaml:2: contacts.epsilon: unknown key" -- "$FALLENS" run unknown.yaml
-expect 2 "syntax.yaml:" -- "$FALLENS" run syntax.yaml
-expect 2 "strip.yaml:3:" -- "$FALLENS" run strip.yaml
-expect 2 "cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
-expect 2 "cannot write output '/nonexistent-dir/x.h5'" -- "$FALLENS" run small.yaml -o /nonexistent-dir/x.h5
+expect 2 "unknown.yaml:2: contacts.epsilon: unknown key; allowed keys: eps, mu, beta0, eps_w, mu_w, beta0w" -- "$FALLENS" run unknown.yaml
+expect 2 "syntax.yaml:2: syntax: end of sequence flow not found" -- "$FALLENS" run syntax.yaml
+expect 2 "strip.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.85] d (free fall below the piston top to h0 + 10 d), got [499, 501) d" -- "$FALLENS" run strip.yaml
+expect 2 "missing.yaml:0: file: cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
+expect 2 "cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" -- "$FALLENS" run small.yaml -o /nonexistent-dir/x.h5
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o small.h5 --seed 4
 printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {top: {}}\n' > no-energy.yaml
 expect 0 "energy residual not measured (the scene's measure block has no energy)" -- "$FALLENS" run no-energy.yaml -o no-energy.h5
@@ -46,12 +66,31 @@ expect 0 "energy residual" -- "$FALLENS" run small.yaml -o again.h5 --seed 4 -q
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o other.h5 --seed 5 -q
 expect 0 "identical: 1 runs" -- "$PY" "$COMPARE" small.h5 again.h5
 expect 1 "run  /run@v_rms_t0  attribute " -- "$PY" "$COMPARE" small.h5 other.h5
+# Ctrl-C / SIGTERM: the run stops at its next 1 % step, still writes its file (status
+# interrupted) and exits 130 / 143. An elastic gas on the piston for 5 s takes far longer than
+# the second the signal waits.
+printf 'contacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\nprotocol: {remove_piston: false, t_end: 5}\n' > long.yaml
+for sig in INT:130 TERM:143; do
+  "$FALLENS" run long.yaml -o "long-${sig%:*}.h5" >"long-${sig%:*}.out" 2>&1 &
+  pid=$!
+  sleep 1
+  kill -s "${sig%:*}" "$pid"
+  set +e
+  wait "$pid"
+  got=$?
+  set -e
+  [ "$got" -eq "${sig#*:}" ] || fail "SIG${sig%:*}: exit $got, expected ${sig#*:}: $(cat "long-${sig%:*}.out")"
+  grep -q "^status          interrupted: stopped on request at t = " "long-${sig%:*}.out" \
+    || fail "SIG${sig%:*}: summary lacks the interrupted status: $(cat "long-${sig%:*}.out")"
+  h5dump -a /run/status "long-${sig%:*}.h5" | grep -q '"interrupted"' || fail "SIG${sig%:*}: file lacks status interrupted"
+  echo "ok: SIG${sig%:*} -> ${sig#*:}, file written"
+done
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
 expect 2 "Usage" -- "$FALLENS"
-expect 2 "fallens: The following argument was not expected: --frob" -- "$FALLENS" run small.yaml --frob
-expect 2 "fallens: scene is required" -- "$FALLENS" run
-expect 2 "fallens: ensemble is required" -- "$FALLENS" plan
-expect 2 "fallens: unknown command 'rn' (commands: run, plan, merge, or an ensemble YAML file)" -- "$FALLENS" rn small.yaml
+expect 2 "The following argument was not expected: --frob" -- "$FALLENS" run small.yaml --frob
+expect 2 "scene is required" -- "$FALLENS" run
+expect 2 "ensemble is required" -- "$FALLENS" plan
+expect 2 "unknown command 'rn' (commands: run, plan, merge, or an ensemble YAML file)" -- "$FALLENS" rn small.yaml
 expect 0 "Usage: fallens run" -- "$FALLENS" run --help
 echo "ALL OK"

@@ -20,14 +20,24 @@ export TMPDIR=$W OMPI_MCA_btl_vader_backing_directory=$W
 trap 'rm -rf "$W"' EXIT
 cd "$W"
 fail() { echo "FAIL: $*"; exit 1; }
-compare() { "$PY" "$ROOT/tools/compare_runs.py" "$1" "$2" || fail "per-run data differ: $1 vs $2"; }
+# compare A.h5 B.h5 N: equal per-run data and exactly N runs (compare_runs.py also says
+# "identical: 0 runs" for two files without runs).
+compare() {
+  local res
+  res=$("$PY" "$ROOT/tools/compare_runs.py" "$1" "$2") || fail "per-run data differ: $1 vs $2: $res"
+  [ "$res" = "identical: $3 runs" ] || fail "compare $1 $2: '$res', expected 'identical: $3 runs'"
+}
+# the number of runs `fallens plan` gives for an ensemble ("total: N runs")
+plan_runs() { "$FALLENS" plan "$1" | tail -1 | sed -n 's/^total: \([0-9]\+\) runs$/\1/p'; }
+N_TINY=$(plan_runs "$TINY")
+[ "$N_TINY" -gt 0 ] || fail "no run count from fallens plan $TINY"
 
 echo "== 1. identical per-run data for -n 1, 2, 4"
 mpirun -n 1 "$FALLENS" "$TINY" -o n1.h5 >/dev/null 2>n1.log || fail "n1 exit $?"
 mpirun -n 2 "$FALLENS" "$TINY" -o n2.h5 >/dev/null 2>n2.log || fail "n2 exit $?"
 mpirun -n 4 --oversubscribe "$FALLENS" "$TINY" -o n4.h5 >/dev/null 2>n4.log || fail "n4 exit $?"
-compare n1.h5 n2.h5
-compare n1.h5 n4.h5
+compare n1.h5 n2.h5 "$N_TINY"
+compare n1.h5 n4.h5 "$N_TINY"
 h5dump -H n2.h5 >/dev/null || fail "h5dump cannot read n2.h5"
 [ ! -e n2.h5.d ] || fail "checkpoint directory left behind after a complete run"
 
@@ -36,6 +46,7 @@ echo "== 2. SIGKILL, then --resume"
 sed -e 's/^\(\s*count:\s*\)[0-9]\+/\1 24/' -e 's/t_end: 0.01}/t_end: 0.1}/' -e 's/count: 100}/count: 400}/' "$TINY" > longer.yaml
 grep -q "count: *24" longer.yaml || fail "could not lengthen the tiny ensemble (needs seeds: {count: N})"
 grep -q "t_end: 0.1}" longer.yaml || fail "could not lengthen the tiny ensemble's fall"
+[ "$(plan_runs longer.yaml)" = 24 ] || fail "longer.yaml does not plan 24 runs"
 setsid mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 >/dev/null 2>killed.log &
 PID=$!
 for _ in $(seq 600); do
@@ -54,9 +65,9 @@ mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >resume.out 2>resume.lo
 grep -q "resuming, $done_before of 24 runs already done" resume.out || fail "resume did not reuse the $done_before checkpoints: $(cat resume.out)"
 h5dump -H killed.h5 >/dev/null || fail "resumed file unreadable"
 mpirun -n 2 "$FALLENS" longer.yaml -o whole.h5 >/dev/null 2>&1 || fail "uninterrupted run failed"
-compare killed.h5 whole.h5
+compare killed.h5 whole.h5 24
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >again.out 2>&1 || fail "resume of a complete file failed"
-grep -q "already complete" again.out || fail "a complete file was not recognised"
+grep -qxF "fallens: killed.h5 is already complete (24 runs)" again.out || fail "a complete file was not recognised"
 
 echo "== 3. a failing run is recorded, the rest finish"
 cat > failing.yaml <<YAML
@@ -86,6 +97,7 @@ echo "== 4. SIGTERM writes what arrived"
 # Four times the seeds of longer.yaml: its 24 runs can all finish before the signal lands.
 sed -e 's/^\(\s*count:\s*\)[0-9]\+/\1 96/' longer.yaml > term.yaml
 grep -q "count: *96" term.yaml || fail "could not lengthen the ensemble for SIGTERM"
+[ "$(plan_runs term.yaml)" = 96 ] || fail "term.yaml does not plan 96 runs"
 setsid mpirun -n 2 "$FALLENS" term.yaml -o term.h5 >term.out 2>term.log &
 PID=$!
 for _ in $(seq 600); do
@@ -104,7 +116,7 @@ h5dump -H term.h5 >/dev/null || fail "file after SIGTERM unreadable"
 "$PY" -c "import h5py,sys; f=h5py.File('term.h5','r'); sys.exit(0 if f.attrs['complete']==0 and len(f['runs'])>=2 else 1)" || fail "SIGTERM file not marked incomplete"
 mpirun -n 2 "$FALLENS" term.yaml -o term.h5 --resume >/dev/null 2>&1 || fail "resume after SIGTERM failed"
 mpirun -n 2 "$FALLENS" term.yaml -o term-whole.h5 >/dev/null 2>&1 || fail "uninterrupted run of term.yaml failed"
-compare term.h5 term-whole.h5
+compare term.h5 term-whole.h5 96
 
 echo "== 4b. target_standard_error stops at the same runs whatever the rank count"
 # A target every 3 runs reach: the point keeps its first 3 seeds, the others are skipped or left
@@ -115,14 +127,14 @@ mpirun -n 1 "$FALLENS" target.yaml -o t1.h5 >t1.out 2>t1.log || fail "target -n 
 mpirun -n 4 --oversubscribe "$FALLENS" target.yaml -o t4.h5 >t4.out 2>t4.log || fail "target -n 4 exit $?"
 grep -q "wrote t1.h5 (3 of 6 runs)" t1.out || fail "target -n 1: $(cat t1.out)"
 grep -q "wrote t4.h5 (3 of 6 runs)" t4.out || fail "target -n 4: $(cat t4.out)"
-compare t1.h5 t4.h5
+compare t1.h5 t4.h5 3
 "$PY" -c "import h5py,sys; f=h5py.File('t4.h5','r'); sys.exit(0 if sorted(f['runs']) == ['000000','000001','000002'] and f.attrs['complete'] == 1 else 1)" || fail "target kept other runs than the first three seeds"
 # Shards each see every other seed: they run all theirs, and the merge applies the target.
 mpirun -n 2 "$FALLENS" target.yaml --shard 0/2 -o ts0.h5 >/dev/null 2>&1 || fail "target shard 0 exit $?"
 mpirun -n 2 "$FALLENS" target.yaml --shard 1/2 -o ts1.h5 >/dev/null 2>&1 || fail "target shard 1 exit $?"
 "$FALLENS" merge tm.h5 ts0.h5 ts1.h5 >tm.out 2>&1 || fail "target merge exit $?"
 grep -q "merged 2 shards into tm.h5 (3 of 6 runs)" tm.out || fail "target merge: $(cat tm.out)"
-compare tm.h5 t1.h5
+compare tm.h5 t1.h5 3
 "$PY" -c "import h5py,sys; f=h5py.File('tm.h5','r'); sys.exit(0 if f.attrs['complete'] == 1 else 1)" || fail "merged target file not complete"
 
 echo "== 5. unwritable output"
@@ -131,7 +143,7 @@ out=$(mpirun -n 2 "$FALLENS" "$TINY" -o /nonexistent-dir/x.h5 2>&1)
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "unwritable output: expected exit 2, got $code"
-echo "$out" | grep -q "cannot write output '/nonexistent-dir/x.h5'" || fail "unwritable output message: $out"
+echo "$out" | head -n 1 | grep -qxF "fallens: cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" || fail "unwritable output message: $out"
 echo "$out" | grep -q "\[fallens\] run" && fail "a run started before the output check"
 
 echo "== 6. plan and bad input"
@@ -142,5 +154,7 @@ out=$(mpirun -n 2 "$FALLENS" bad.yaml 2>&1)
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "bad ensemble: expected exit 2, got $code"
-echo "$out" | grep -q "bad.yaml:" || fail "bad ensemble message lacks the file: $out"
+# file, line and key (relative to scene:), the reason, and the run it was found in
+echo "$out" | head -n 1 | grep -qxF "fallens: bad.yaml:3: contacts.eps: must be in [0, 1], got 1.5 (run 0: seed=1)" \
+  || fail "bad ensemble message: $out"
 echo "ALL OK"

@@ -6,10 +6,12 @@
 # 1. starts munged + slurmctld + slurmd (tests/slurm/slurm_cluster.sh), state in a temp dir;
 # 2. submits slurm/fallens.sbatch with -n 2 and, via `slurm/submit --array 2`, a 2-task
 #    array + its merge job; requires COMPLETED 0:0 for every job and task;
-# 3. resubmits the finished single job: with --resume it must succeed and change nothing;
+# 3. resubmits the finished single job: with --resume it must succeed, say "already complete"
+#    in its log and leave the file's sha256 unchanged;
 # 4. runs `mpirun -n 2 fallens ENSEMBLE -o plain.h5` outside Slurm;
 # 5. `h5dump -H` must read every file; tools/compare_runs.py must find the single-job file
-#    and the merged array file equal to plain.h5, run by run (timing/ ignored).
+#    and the merged array file equal to plain.h5, run by run (timing/ ignored), with every run
+#    of the ensemble (`fallens plan`'s count) present.
 # Needs root and the packages slurmctld slurmd slurm-client munge openmpi-bin hdf5-tools
 # python3-h5py. Exit 0 only if every check passed; on failure the logs are printed and the
 # temp dir is kept (KEEP=1 keeps it in any case).
@@ -77,15 +79,23 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1      # we are r
 export TMPDIR=$W/cluster/tmp                                          # private MPI session dirs
 export OMPI_MCA_btl_vader_backing_directory=$W/cluster/tmp            # shm off /dev/shm
 
-# job id from slurm/submit's output line "KIND JOBID ..."
-job_id() { awk -v k="$1" '$1 == k { print $2 }'; }
+# job id from slurm/submit's output line "KIND JOBID ..."; fails (the caller exits) if none
+job_id() {
+  local id
+  id=$(awk -v k="$1" '$1 == k { print $2 }')
+  [[ "$id" =~ ^[0-9]+$ ]] || { echo "FAIL: no $1 job id in slurm/submit's output" >&2; return 1; }
+  echo "$id"
+}
+# runs in the ensemble, from `fallens plan` ("total: N runs")
+nruns=$("$fallens_bin" plan "$ensemble" | tail -n 1 | sed -n 's/^total: \([0-9]\+\) runs$/\1/p')
+[[ "$nruns" =~ ^[1-9][0-9]*$ ]] || { echo "test_slurm: no run count from fallens plan $ensemble" >&2; exit 2; }
 
 cd "$W/jobs"   # job logs land here
 out=$("$repo/slurm/submit" "$ensemble" "$W/single/out.h5" -n 2); echo "$out"
-single=$(job_id single <<<"$out")
+single=$(job_id single <<<"$out") || exit 1
 out=$("$repo/slurm/submit" --array 2 "$ensemble" "$W/array/out.h5" -n 2); echo "$out"
-array=$(job_id array <<<"$out")
-merge=$(job_id merge <<<"$out")
+array=$(job_id array <<<"$out") || exit 1
+merge=$(job_id merge <<<"$out") || exit 1
 if slurm_cluster_wait "$single" "$array" "$merge"; then
   pass "single job $single, array $array (2 tasks), merge $merge: COMPLETED 0:0"
 else
@@ -93,12 +103,25 @@ else
 fi
 echo "jobs done after $((SECONDS - start)) s"
 
+sum_before=$(sha256sum <"$W/single/out.h5")
 out=$("$repo/slurm/submit" "$ensemble" "$W/single/out.h5" -n 2); echo "$out"
-again=$(job_id single <<<"$out")
+again=$(job_id single <<<"$out") || exit 1
 if slurm_cluster_wait "$again"; then
   pass "resubmitted finished job $again (--resume): COMPLETED 0:0"
 else
   fail "resubmitted finished job $again did not complete"
+fi
+# it must have recognised the file as complete (src/ensemble_runner.cpp) and left it untouched
+complete_msg="fallens: $W/single/out.h5 is already complete ($nruns runs)"
+if grep -qxF "$complete_msg" "$W/jobs/fallens-$again.out"; then
+  pass "job $again: '$complete_msg'"
+else
+  fail "job $again's log lacks '$complete_msg'"
+fi
+if [ "$(sha256sum <"$W/single/out.h5")" = "$sum_before" ]; then
+  pass "resubmitted job left single/out.h5 unchanged (sha256 ${sum_before%% *})"
+else
+  fail "resubmitted job changed single/out.h5"
 fi
 
 if (cd "$W/plain" && mpirun -n 2 fallens "$ensemble" -o "$W/plain/plain.h5") \
@@ -117,8 +140,12 @@ for f in "$W/plain/plain.h5" "$W/single/out.h5" "$W/array/out.h5" "$W"/array/out
 done
 
 for f in single/out.h5 array/out.h5; do
-  if res=$("$py" "$repo/tools/compare_runs.py" "$W/plain/plain.h5" "$W/$f" 2>&1); then
+  # "identical: 0 runs" would also exit 0: require every run of the ensemble
+  if res=$("$py" "$repo/tools/compare_runs.py" "$W/plain/plain.h5" "$W/$f" 2>&1) \
+       && [ "$res" = "identical: $nruns runs" ]; then
     pass "compare_runs plain.h5 $f: $res"
+  elif [ -n "$res" ] && [[ "$res" == identical:* ]]; then
+    fail "compare_runs plain.h5 $f: '$res', expected 'identical: $nruns runs'"
   else
     fail "compare_runs plain.h5 $f:"; echo "$res" | head -n 40
   fi

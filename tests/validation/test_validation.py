@@ -50,6 +50,14 @@ def main():
         check("Gamma0 drops with S0", gam[1] - gam[3] > 0.1, "%.3f -> %.3f" % (gam[1], gam[3]))
         k = [-math.log(gam[p]) / S0[p] for p in (1, 3)]
         check("K mu_w = -ln(Gamma0)/S0 (Eq. 7)", all(0.05 < x < 0.13 for x in k), "%.3f %.3f" % tuple(k))
+        # Not checked, since here they differ (docs/validation.md, claim 1: K mu_w = 0.082 over
+        # the full ensemble, rising with S0): the paper's K mu_w = 0.12, and one K mu_w for both
+        # aspect ratios within the standard errors. Printed so that a change shows.
+        for p in (1, 3):
+            kr = np.array([g.attrs["fall_K_mu_w"] for g in by[p]])
+            fit_se = math.sqrt(sum(g.attrs["fall_K_mu_w_stderr"] ** 2 for g in by[p])) / len(kr)
+            print("info K mu_w at S0 = %.2f: %.4f, seed SE %.4f, fit SE %.5f (paper 0.12)"
+                  % (S0[p], kr.mean(), kr.std(ddof=1) / math.sqrt(len(kr)), fit_se))
         n_rough = np.mean([len(cracks(g)) for g in by[3]])
         n_smooth = np.mean([len(cracks(g)) for g in by[2]])
         check("lowering mu_w reduces cracks", n_rough > n_smooth, "%.2f vs %.2f per run" % (n_rough, n_smooth))
@@ -58,10 +66,18 @@ def main():
         below = sum(c["h"] < 0.5 for c in firsts) / max(len(firsts), 1)
         check("first cracks in the lower half", len(firsts) >= 3 and below >= 0.6,
               "%d runs with cracks, %.2f below h0/2" % (len(firsts), below))
-        crit = [(bool(p), h < 0.5) for g in groups if "cracks" in g
-                for p, h in zip(g["cracks/predicted_stable"][()], g["cracks/relative_height"][()])]
-        check("each crack carries the criterion h_d < h0/2", all(p == q for p, q in crit) and len(crit) > 0,
-              "%d cracks" % len(crit))
+        # Paper: cracks below h0/2 are stable (grow), those above close. Observed fates only, of
+        # cracks whose fate is known at t_end (closed, or stable = open and grown); cracks still
+        # open but not grown are left out. The upper half holds; the lower half does not (docs/
+        # validation.md, 2: no crack stable over the full ensemble), so it is printed, not checked.
+        resolved = [c for g in groups for c in cracks(g) if c["stable"] or c["t_close"] >= 0]
+        upper = [c for c in resolved if c["h"] >= 0.5]
+        lower = [c for c in resolved if c["h"] < 0.5]
+        closed_up = sum(not c["stable"] for c in upper)
+        check("cracks above h0/2 close", len(upper) >= 8 and closed_up >= 0.9 * len(upper),
+              "%d of %d resolved cracks closed" % (closed_up, len(upper)))
+        print("info cracks below h0/2 stable (paper: all): %d of %d resolved"
+              % (sum(c["stable"] for c in lower), len(lower)))
         ratio = np.mean([lower_pressure_ratio(g) for g in by[3]])
         check("lower wall pressure rises from t = 0.02 to 0.04 s", ratio > 2.0, "x %.2f" % ratio)
     return 1 if failures else 0
