@@ -213,9 +213,9 @@ StopReason Engine::advance_to(double t_stop) {
   StopReason stop;
   while (queue_.top_time() <= t_stop) {
     const int32_t i = queue_.top();
-    if (prefetch_) prefetch_event_data();
     const double t = queue_.event(i).time;
     const PendingEvent e = queue_.event(i).what;
+    if (prefetch_) prefetch_event_data(e.partner);
     if (++block_events_ >= block_size_ && !watchdog(t, stop)) return stop;
     if (e.partner >= 0) {
       if (bodies_[e.partner].collisions != e.partner_collisions) {
@@ -247,8 +247,9 @@ StopReason Engine::advance_to(double t_stop) {
 // each using what the previous one brought: while the bucket ahead is walked, its events (the
 // queue's records, which hold the shells); when it starts draining, the particles and lists of
 // its events and of their partners, and the partners' records; for the likely next event (the
-// runner-up), the particles on its list and on its partner's list.
-void Engine::prefetch_event_data() {
+// runner-up, passing over the top's partner, whose mirror event this collision makes stale),
+// the particles on its list and on its partner's list.
+void Engine::prefetch_event_data(int32_t top_partner) {
   queue_.prefetch_next_bucket();
   if (queue_.drained_buckets() != prefetched_bucket_) {
     prefetched_bucket_ = queue_.drained_buckets();
@@ -264,7 +265,7 @@ void Engine::prefetch_event_data() {
       }
     }
   }
-  const int32_t k = queue_.runner_up();
+  const int32_t k = queue_.runner_up(top_partner);
   if (k >= 0) {
     prefetch_neighbours(k);
     const int32_t q = queue_.event(k).what.partner;

@@ -147,6 +147,26 @@ TEST(EventQueue, PayloadChangesInPlace) {
   EXPECT_EQ(q.event(0).what.partner, 7);
 }
 
+// The prefetch hint for the event after the top: the earliest current entry but the skipped
+// id's. Ids 0 and 1 stand for the two particles of one contact, both predicting it at t = 1.
+TEST(EventQueue, RunnerUpSkipsTheMirrorAndDroppedEntries) {
+  EventQueue<> q(6);
+  const double times[] = {1.0, 1.0, 1.3, 1.2, 1.5, 1.4};
+  for (int32_t i = 0; i < 6; ++i) q.update(i, times[i]);
+  ASSERT_EQ(q.top(), 0);             // ties go to the lower id
+  EXPECT_EQ(q.runner_up(-1), 1);     // the mirror entry
+  EXPECT_EQ(q.runner_up(1), 3);      // passing over it: 1.2
+  q.update(3, 9.0);                  // 3's entry at 1.2 is left behind, dropped
+  EXPECT_EQ(q.runner_up(1), 2);      // 1.3
+  q.update(5, 1.05);                 // a new entry for 5 (1.05), its old one (1.4) dropped
+  EXPECT_EQ(q.runner_up(1), 5);
+  EXPECT_EQ(q.runner_up(5), 1);      // only the given id is passed over
+  EventQueue<> lone(1);
+  lone.update(0, 2.0);
+  ASSERT_EQ(lone.top(), 0);
+  EXPECT_EQ(lone.runner_up(-1), -1);  // nothing after the top
+}
+
 // Lazy deletion leaves an entry behind at every update; with many updates between pops (near
 // and far, into the lists and the overflow) the entries stay bounded by 2 per id and the order
 // stays exact.

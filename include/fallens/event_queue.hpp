@@ -82,13 +82,26 @@ class EventQueue {
     settle();
     return heap_.empty() ? kNever : heap_[0].time;
   }
-  // The likely next event after the top (the earlier child of the heap root), or -1: a hint
-  // for prefetching only (it may be a dropped entry).
-  [[nodiscard]] int32_t runner_up() const {
+  // The likely next event after the top, or -1: the earliest entry below the heap root that is
+  // current and not `skip`'s, searched best-first over a few nodes. A prefetch hint only. The
+  // engine skips the top's partner: a pair contact is usually predicted by both particles, so the
+  // partner's mirror entry comes right after it in the heap, and the collision makes it stale.
+  [[nodiscard]] int32_t runner_up(int32_t skip) const {
     const size_t n = heap_.size();
-    if (n < 2) return -1;
-    if (n == 2 || before(heap_[1], heap_[2])) return heap_[1].id;
-    return heap_[2].id;
+    constexpr int kVisits = 6;
+    size_t frontier[kVisits + 2];  // each visit removes one node and adds at most two
+    int count = 0;
+    for (size_t c = 1; c <= 2 && c < n; ++c) frontier[count++] = c;
+    for (int visit = 0; visit < kVisits && count > 0; ++visit) {
+      int best = 0;
+      for (int m = 1; m < count; ++m)
+        if (before(heap_[frontier[m]], heap_[frontier[best]])) best = m;
+      const size_t node = frontier[best];
+      frontier[best] = frontier[--count];
+      if (heap_[node].id != skip && current(heap_[node])) return heap_[node].id;
+      for (size_t c = 2 * node + 1; c <= 2 * node + 2 && c < n; ++c) frontier[count++] = c;
+    }
+    return -1;
   }
   // The events of the bucket being drained (the next few, in no order, maybe some dropped
   // ones) and how many buckets have been drained so far: hints for prefetching only.
@@ -101,8 +114,11 @@ class EventQueue {
   // find each entry arrived. A hint only: it never changes the queue.
   void prefetch_next_bucket() {
     if (!built_) return;
-    if (walk_bucket_ != cur_ + 1) {
-      walk_bucket_ = cur_ + 1;
+    if (walk_bucket_ <= cur_ || (walker_ < 0 && walk_bucket_ < cur_ + kWalkAhead)) {
+      // Start on the next bucket or, with it walked, go on to the one after: a bucket holds
+      // about 20 entries, current and left behind, and the walk has about 25 steps per bucket,
+      // so a busy bucket borrows the steps a quiet one left over.
+      walk_bucket_ = walk_bucket_ <= cur_ ? cur_ + 1 : walk_bucket_ + 1;
       walker_ = heads_[walk_bucket_ & (nb_ - 1)];
       if (walker_ >= 0) __builtin_prefetch(&entries_[walker_]);
       return;
@@ -333,6 +349,7 @@ class EventQueue {
   int64_t overflow_length_ = 0;  // entries in the overflow, current or not
   int64_t advances_ = 0, heap_inserts_ = 0, rebuilds_ = 0;
   uint32_t drained_ = 0;  // wraps; compared for change only
+  static constexpr int64_t kWalkAhead = 2;  // the walk reaches at most this many buckets ahead
   int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is
   int32_t walker_ = -1;
   bool built_ = false;
