@@ -233,7 +233,7 @@ StopReason Engine::advance_to(double t_stop) {
       predict(i);
       if (counters_.shell_crossings - frame_crossings_ > size()) follow_pile(t);
     }
-    if (prefetch_) queue_.prefetch_next_bucket();  // its second step this event
+    if (prefetch_) walk_next_bucket();  // its second step this event
     if (scene_.stability.max_events > 0 && counters_.collisions() >= scene_.stability.max_events) {
       stop = {RunStatus::kEventLimit, "reached max_events = " + std::to_string(scene_.stability.max_events), t};
       now_ = t;
@@ -243,14 +243,24 @@ StopReason Engine::advance_to(double t_stop) {
   return stop;
 }
 
+// One step of the walk of the bucket ahead (EventQueue::prefetch_next_bucket), and the
+// particle and list of the id it stepped over: an early start on the stage below.
+void Engine::walk_next_bucket() {
+  const int32_t id = queue_.prefetch_next_bucket();
+  if (id >= 0) {
+    __builtin_prefetch(&bodies_[id]);
+    __builtin_prefetch(neighbours_.ids(id));
+  }
+}
+
 // Large systems miss cache on every event, so the data of coming events is fetched in stages,
 // each using what the previous one brought: while the bucket ahead is walked, its events (the
-// queue's records, which hold the shells); when it starts draining, the particles and lists of
-// its events and of their partners, and the partners' records; for the likely next event (the
-// runner-up, passing over the top's partner, whose mirror event this collision makes stale),
-// the particles on its list and on its partner's list.
+// queue's records, which hold the shells), particles and lists; when it starts draining, the
+// particles and lists of its events and of their partners, and the partners' records; for the
+// likely next event (the runner-up, passing over the top's partner, whose mirror event this
+// collision makes stale), the particles on its list and on its partner's list.
 void Engine::prefetch_event_data(int32_t top_partner) {
-  queue_.prefetch_next_bucket();
+  walk_next_bucket();
   if (queue_.drained_buckets() != prefetched_bucket_) {
     prefetched_bucket_ = queue_.drained_buckets();
     for (int32_t m = 0, n = queue_.current_count(); m < n; ++m) {

@@ -140,6 +140,7 @@ class Engine {
   void follow_pile(double t);
   bool watchdog(double t, StopReason& stop);
   void prefetch_event_data(int32_t top_partner);
+  void walk_next_bucket();
   void prefetch_neighbours(int32_t i);
   [[nodiscard]] const ShellCentre& shell(int32_t i) const { return queue_.event(i).what.shell; }
   template <class Who>

@@ -112,8 +112,9 @@ class EventQueue {
   // of the entry's id, so that the bucket is in cache when it starts draining (a linked list is
   // otherwise one dependent cache miss per event in large systems); calls spaced by some work
   // find each entry arrived. A hint only: it never changes the queue.
-  void prefetch_next_bucket() {
-    if (!built_) return;
+  // Returns the id of the entry it stepped over, or -1, so the owner can fetch that id's data too.
+  int32_t prefetch_next_bucket() {
+    if (!built_) return -1;
     if (walk_bucket_ <= cur_ || (walker_ < 0 && walk_bucket_ < cur_ + kWalkAhead)) {
       // Start on the next bucket or, with it walked, go on to the one after: a bucket holds
       // about 20 entries, current and left behind, and the walk has about 25 steps per bucket,
@@ -121,13 +122,14 @@ class EventQueue {
       walk_bucket_ = walk_bucket_ <= cur_ ? cur_ + 1 : walk_bucket_ + 1;
       walker_ = heads_[walk_bucket_ & (nb_ - 1)];
       if (walker_ >= 0) __builtin_prefetch(&entries_[walker_]);
-      return;
+      return -1;
     }
-    if (walker_ < 0) return;
+    if (walker_ < 0) return -1;
     const Entry& e = entries_[walker_];
     __builtin_prefetch(&events_[e.id]);
     walker_ = e.next;
     if (walker_ >= 0) __builtin_prefetch(&entries_[walker_]);
+    return e.id;
   }
   [[nodiscard]] size_t bytes() const {
     return events_.capacity() * sizeof(Event) + entries_.capacity() * sizeof(Entry) +
