@@ -34,7 +34,7 @@ expect() {
   'fallens: $msg'"
     if [ "$(wc -l <err.txt)" -gt 1 ]; then
       [ "$(wc -l <err.txt)" -eq 2 ] || fail "$*: more than two lines on stderr: $(cat err.txt)"
-      tail -n 1 err.txt | grep -qxE "Run 'fallens( [a-z]+)? --help' for the (options|usage)\." \
+      grep -qxE "Run 'fallens( [a-z]+)? --help' for the (options|usage)\." <<<"$(tail -n 1 err.txt)" \
         || fail "$*: second stderr line is not the --help hint: $(tail -n 1 err.txt)"
     fi
   else
@@ -82,7 +82,8 @@ for sig in INT:130 TERM:143; do
   [ "$got" -eq "${sig#*:}" ] || fail "SIG${sig%:*}: exit $got, expected ${sig#*:}: $(cat "long-${sig%:*}.out")"
   grep -q "^status          interrupted: stopped on request at t = " "long-${sig%:*}.out" \
     || fail "SIG${sig%:*}: summary lacks the interrupted status: $(cat "long-${sig%:*}.out")"
-  h5dump -a /run/status "long-${sig%:*}.h5" | grep -q '"interrupted"' || fail "SIG${sig%:*}: file lacks status interrupted"
+  status=$(h5dump -a /run/status "long-${sig%:*}.h5")
+  [[ "$status" == *'"interrupted"'* ]] || fail "SIG${sig%:*}: file lacks status interrupted"
   echo "ok: SIG${sig%:*} -> ${sig#*:}, file written"
 done
 expect 0 "Usage" -- "$FALLENS" --help

@@ -143,11 +143,15 @@ out=$(mpirun -n 2 "$FALLENS" "$TINY" -o /nonexistent-dir/x.h5 2>&1)
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "unwritable output: expected exit 2, got $code"
-echo "$out" | head -n 1 | grep -qxF "fallens: cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" || fail "unwritable output message: $out"
-echo "$out" | grep -q "\[fallens\] run" && fail "a run started before the output check"
+# Checks read captured output, never `echo | grep -q` pipes: under pipefail an early-exiting grep
+# can kill the writer with SIGPIPE and fail a check that matched.
+[ "${out%%$'\n'*}" = "fallens: cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" ] \
+  || fail "unwritable output message: $out"
+[[ "$out" != *"[fallens] run"* ]] || fail "a run started before the output check"
 
 echo "== 6. plan and bad input"
-"$FALLENS" plan "$TINY" | tail -1 | grep -qE "^total: [0-9]+ runs$" || fail "plan's last line"
+plan=$("$FALLENS" plan "$TINY")
+[[ "${plan##*$'\n'}" =~ ^total:\ [0-9]+\ runs$ ]] || fail "plan's last line: ${plan##*$'\n'}"
 printf 'scene:\n  contacts:\n    eps: 1.5\nseeds: [1]\n' > bad.yaml
 set +e
 out=$(mpirun -n 2 "$FALLENS" bad.yaml 2>&1)
@@ -155,6 +159,6 @@ code=$?
 set -e
 [ "$code" -eq 2 ] || fail "bad ensemble: expected exit 2, got $code"
 # file, line and key (relative to scene:), the reason, and the run it was found in
-echo "$out" | head -n 1 | grep -qxF "fallens: bad.yaml:3: contacts.eps: must be in [0, 1], got 1.5 (run 0: seed=1)" \
+[ "${out%%$'\n'*}" = "fallens: bad.yaml:3: contacts.eps: must be in [0, 1], got 1.5 (run 0: seed=1)" ] \
   || fail "bad ensemble message: $out"
 echo "ALL OK"

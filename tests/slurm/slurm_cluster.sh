@@ -23,8 +23,9 @@ SLURM_CLUSTER_PIDS=()     # munged slurmctld slurmd, in start order
 
 _slurm_cluster_say() { echo "slurm_cluster: $*" >&2; }
 
-# true if no one listens on TCP port $1 (if ss is missing, assume free)
-_slurm_cluster_port_free() { ! ss -Hltn "sport = :$1" 2>/dev/null | grep -q .; }
+# true if no one listens on TCP port $1 (if ss is missing, assume free). Output is captured, not
+# piped into an early-exiting grep: under pipefail the writer's SIGPIPE would flip the answer.
+_slurm_cluster_port_free() { [ -z "$(ss -Hltn "sport = :$1" 2>/dev/null || true)" ]; }
 
 # wait up to $1 tenths of a second for command "${@:2}" to succeed while all daemons live
 _slurm_cluster_until() {
@@ -77,7 +78,8 @@ slurm_cluster_start() {
     || { _slurm_cluster_say "munge round trip failed"; return 1; }
 
   # CPU layout as slurmd sees it, without RealMemory (so jobs are not limited by memory)
-  hw=$(slurmd -C | head -n 1 | sed -e 's/^NodeName=[^ ]* //' -e 's/ RealMemory=[0-9]*//')
+  hw=$(slurmd -C)
+  hw=$(sed -e '1!d' -e 's/^NodeName=[^ ]* //' -e 's/ RealMemory=[0-9]*//' <<<"$hw")
   while :; do
     port=$((20000 + RANDOM % 30000))
     _slurm_cluster_port_free "$port" && _slurm_cluster_port_free $((port + 1)) && break
@@ -145,7 +147,7 @@ slurm_cluster_wait() {
     # one line per job or array task: JobId, ArrayTaskId, JobName, JobState, ExitCode
     echo "$info" | awk '{ s = ""; for (i = 1; i <= NF; i++)
       if ($i ~ /^(JobId|ArrayTaskId|JobName|JobState|ExitCode)=/) s = s " " $i; print " " s }'
-    if echo "$info" | grep -v 'JobState=COMPLETED .*ExitCode=0:0' | grep -q .; then ok=1; fi
+    if [ -n "$(grep -v 'JobState=COMPLETED .*ExitCode=0:0' <<<"$info" || true)" ]; then ok=1; fi
   done
   return "$ok"
 }

@@ -147,7 +147,7 @@ for f in single/out.h5 array/out.h5; do
   elif [ -n "$res" ] && [[ "$res" == identical:* ]]; then
     fail "compare_runs plain.h5 $f: '$res', expected 'identical: $nruns runs'"
   else
-    fail "compare_runs plain.h5 $f:"; echo "$res" | head -n 40
+    fail "compare_runs plain.h5 $f:"; head -n 40 <<<"$res"
   fi
 done
 
