@@ -319,7 +319,7 @@ class Master {
       std::cerr << "\nfallens: stopped by signal " << sig << "; " << finished_ << " of " << total_
                 << " runs kept (resume with --resume)\n";
       std::cout.flush();
-      std::_Exit(sig == SIGINT ? kExitInterrupted : kExitTerminated);
+      std::_Exit(exit_code_for_signal(sig));
     }
     local.join();
     drain_local();
@@ -536,6 +536,8 @@ class Master {
 };
 
 }  // namespace
+
+int exit_code_for_signal(int signal) { return signal == SIGINT ? kExitInterrupted : kExitTerminated; }
 
 int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_Comm comm) {
   int rank = 0;

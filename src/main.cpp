@@ -143,7 +143,7 @@ int cmd_run(int argc, char** argv) {
   const char* user = std::getenv("USER");
   write_run_file(output, result, scene_to_yaml(scene), run_file_info(scene, user ? user : "unknown"));
   print_run_summary(result, output);
-  if (result.status == "interrupted") return g_run_signal == SIGINT ? kExitInterrupted : kExitTerminated;
+  if (result.status == "interrupted") return exit_code_for_signal(g_run_signal);
   return result.status == "ok" ? kExitOk : kExitRunsFailed;
 }
 

@@ -21,6 +21,8 @@ enum ExitCode : int {
   kExitInterrupted = 130,
   kExitTerminated = 143,
 };
+// The exit code of a run or ensemble stopped by `signal` (SIGINT or SIGTERM): 128 + the signal.
+int exit_code_for_signal(int signal);
 
 struct EnsembleOptions {
   std::string output;    // final HDF5 file
