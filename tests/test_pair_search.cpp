@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -74,20 +75,26 @@ std::vector<decltype(&earliest_pair_contact_scalar)> forms() {
 
 TEST(PairSearch, ScalarAgreesWithThePairPredictor) {
   std::mt19937_64 rng(11);
-  int found = 0;
+  int found = 0, missed = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const int count = 1 + trial % 15;
     const Scene s = random_scene(rng, count, 9.81);
-    double best_ref = trial % 3 == 0 ? 0.05 : kNever, best = best_ref;
+    const double best_in = trial % 3 == 0 ? 0.05 : kNever;
+    double best_ref = best_in, best = best_in;
     const int32_t ref = brute_force(s, 9.81, best_ref);
     const int32_t got = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, 9.81, 1.0, best);
     ASSERT_EQ(got, ref) << "trial " << trial;
     if (ref >= 0) {
       ++found;
       EXPECT_NEAR(best, best_ref, 1e-12 * best_ref + 1e-15) << "trial " << trial;
+    } else {
+      // Nothing before the earliest event so far: the bound is left as it came in, bit for bit.
+      EXPECT_EQ(std::memcmp(&best, &best_in, sizeof(double)), 0) << "trial " << trial << ": " << best;
+      ++missed;
     }
   }
   EXPECT_GT(found, 5000);  // most trials have a contact to find
+  EXPECT_GT(missed, 1000);  // and many have none, with either bound
 }
 
 TEST(PairSearch, FirstOfEqualTimesWins) {
@@ -136,8 +143,12 @@ void expect_same_as_scalar(decltype(&earliest_pair_contact_scalar) vector_form) 
     const int32_t a = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_s);
     const int32_t b = vector_form(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_v);
     ASSERT_EQ(a, b) << "trial " << trial;
-    if (a >= 0) EXPECT_NEAR(best_v, best_s, 1e-12 * best_s + 1e-15) << "trial " << trial;
-    else EXPECT_EQ(best_v, best_s);
+    if (a >= 0) {
+      EXPECT_NEAR(best_v, best_s, 1e-12 * best_s + 1e-15) << "trial " << trial;
+    } else {
+      EXPECT_EQ(best_v, trial % 4 == 0 ? 0.05 : kNever) << "trial " << trial;  // left unchanged
+      EXPECT_EQ(best_s, trial % 4 == 0 ? 0.05 : kNever) << "trial " << trial;
+    }
   }
 }
 

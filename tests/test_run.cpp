@@ -2,8 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <vector>
+
+#include "fallens/continuum_model.hpp"
+#include "fallens/engine.hpp"
+#include "fallens/initial_state.hpp"
 
 using namespace fallens;
 
@@ -29,15 +36,20 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }  // namespace
 
 TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
-  const RunResult r = run_scene(small_scene(true));
+  Scene scene = small_scene(true);
+  // A bond cutoff of 0.01 d cuts the dilating pile into blocks (blocks_and_cracks.hpp: cutoffs
+  // of 0.01-0.03 d do), so there are cracks to fill: 45 short-lived ones in this run.
+  scene.measure.cracks.bond_gap = 0.01;
+  const RunResult r = run_scene(scene);
   ASSERT_EQ(r.status, "ok") << r.message;
   EXPECT_EQ(r.particles, 300);
   EXPECT_DOUBLE_EQ(r.end_time, 0.03);
   EXPECT_GT(r.pair_collisions, 1000);
   EXPECT_GT(r.wall_collisions, 100);
   EXPECT_GT(r.piston_collisions, 0);  // during the relaxation
-  EXPECT_GE(r.tc_fraction, 0.0);
-  EXPECT_LE(r.tc_fraction, 1.0);
+  EXPECT_GT(r.tc_collisions, 0);
+  EXPECT_EQ(r.tc_fraction, static_cast<double>(r.tc_collisions) /
+                               static_cast<double>(r.pair_collisions + r.wall_collisions + r.piston_collisions));
   EXPECT_LT(r.max_overlap, 1e-6);
   EXPECT_GT(r.wall_seconds, 0.0);
   EXPECT_GT(r.cpu_seconds, 0.0);
@@ -72,11 +84,37 @@ TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
   EXPECT_EQ(r.snapshots.positions[0].cols, 5u);
   EXPECT_EQ(r.blocks.t.size(), 30u);  // from the second analysis on, one per ms
   EXPECT_EQ(r.blocks.product.size(), 30u);
-  for (const Crack& c : r.cracks) EXPECT_EQ(c.t.size(), c.width.size());
+  ASSERT_FALSE(r.cracks.empty());
+  // The fit of the compact pile ends where the first lasting crack opened, lasting meaning
+  // 0.4 sqrt(d/g) (kLastingCrack in run.cpp), else at the end of the run.
+  double t_fit_end = r.end_time;
+  for (const Crack& c : r.cracks) {
+    SCOPED_TRACE(c.t_open);
+    ASSERT_FALSE(c.t.empty());
+    EXPECT_EQ(c.t.size(), c.width.size());
+    EXPECT_EQ(c.t.front(), c.t_open);  // its width is followed from the analysis that saw it
+    EXPECT_GT(c.t_open, 0.0);           // the lattice at t = 0 is one block
+    EXPECT_LE(c.t.back(), r.end_time);
+    if (c.t_close >= 0.0) {
+      EXPECT_GT(c.t_close, c.t.back());  // closed at the next analysis
+    }
+    for (const double w : c.width) EXPECT_GT(w, 0.0);
+    EXPECT_GT(c.relative_height, 0.0);
+    EXPECT_LT(c.relative_height, 1.0);
+    EXPECT_EQ(c.predicted_stable, c.relative_height < 0.5);  // the continuum criterion h_d < h0/2
+    const double lasted = (c.t_close >= 0.0 ? c.t_close : r.end_time) - c.t_open;
+    if (lasted >= 0.4 * scene.time_unit()) t_fit_end = std::min(t_fit_end, c.t_open);
+  }
+  EXPECT_EQ(r.fall.t_fit_end, t_fit_end);  // here 8 ms: one crack lasts 5 ms
 
+  // The fit uses the samples up to the first lasting crack (every 5e-4 s from 0).
+  EXPECT_EQ(r.fall.points, static_cast<int>(std::count_if(r.top.t.begin(), r.top.t.end(),
+                                                          [&](double t) { return t <= t_fit_end; })));
   EXPECT_GT(r.fall.points, 3);
   EXPECT_NEAR(r.fall.h0, r.top.h_top.front(), 0.0);
   EXPECT_NEAR(r.fall.S0, r.fall.h0 / (10.1 * 1.5e-3), 1e-12);
+  ASSERT_GT(r.fall.gamma, 0.0);
+  EXPECT_EQ(r.fall.K_mu_w, -std::log(r.fall.gamma) / r.fall.S0);  // Eq. 7
 }
 
 TEST(RunScene, NothingAskedNothingMeasured) {
@@ -145,16 +183,62 @@ TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
     EXPECT_EQ(std::memcmp(&stopped.top.h_top[k], &plain.top.h_top[k], sizeof(double)), 0) << "sample " << k;
 }
 
+// Gamma is fitted to the centre of mass, which only the walls act on (pair impulses cancel, the
+// piston is gone after t = 0, flight is exact):
+//   h_cm(t) = h_cm(0) + v_cm(0) t - g t^2/2 + sum_k J_y,k (t - t_k) / M   over wall hits 0 < t_k <= t.
+// The same run with a collision observer rebuilds h_cm(t) from the wall impulses alone; fitted the
+// same way, it must give run_scene's Gamma up to round-off (an identity, not a tolerance on physics).
 TEST(RunScene, FrictionalWallsHoldThePileBack) {
   Scene scene = small_scene(false);
   scene.measure.top.enabled = true;
   const RunResult r = run_scene(scene);  // mu_w = 1 (paper II B 1)
   ASSERT_EQ(r.status, "ok") << r.message;
-  EXPECT_GT(r.fall.gamma, 0.0);
-  EXPECT_LE(r.fall.gamma, 1.0);
-  EXPECT_LT(r.fall.gamma, 0.95);  // measured 0.87 for this seed: the walls carry 13% of the weight
-  EXPECT_GT(r.fall.K_mu_w, 0.0);
   EXPECT_EQ(r.fall.points, 61);   // no crack measured: the whole run is fitted
+  ASSERT_EQ(r.top.t.size(), 61u);
+
+  struct WallImpulses : Observer {
+    double mu_w;
+    std::vector<double> t, jy;
+    int64_t beyond_coulomb = 0;
+    explicit WallImpulses(double mu) : mu_w(mu) {}
+    bool wants_collisions() const override { return true; }
+    void on_collision(const CollisionRecord& c) override {
+      if (c.time <= 0.0 || c.j >= 0) return;
+      t.push_back(c.time);
+      jy.push_back(c.py);
+      // Coulomb at the wall: the tangential (vertical) impulse is at most mu_w times the normal one.
+      beyond_coulomb += std::fabs(c.py) > mu_w * std::fabs(c.px) * (1.0 + 1e-12);
+    }
+  } walls(scene.left_wall.base().mu);
+  Engine engine(scene, build_initial_state(scene));
+  engine.add_observer(walls);
+  ASSERT_TRUE(engine.run_until(0.0).ok());
+  const Snapshot s0 = engine.snapshot();
+  ASSERT_TRUE(engine.run().ok());
+  const double n = static_cast<double>(s0.y.size()), total_mass = n * scene.mass();
+  double y0 = 0.0, v0 = 0.0;
+  for (size_t i = 0; i < s0.y.size(); ++i) {
+    y0 += s0.y[i] / n;
+    v0 += s0.vy[i] / n;
+  }
+  std::vector<double> h_cm;
+  double lift = 0.0;
+  for (const double t : r.top.t) {
+    double up = 0.0;
+    for (size_t k = 0; k < walls.t.size() && walls.t[k] <= t; ++k) up += walls.jy[k] * (t - walls.t[k]);
+    h_cm.push_back(y0 + v0 * t - 0.5 * scene.gravity * t * t + up / total_mass);
+    lift = up;
+  }
+  EXPECT_EQ(walls.beyond_coulomb, 0);
+  EXPECT_GT(walls.t.size(), 100u);
+  EXPECT_GT(lift, 0.0);  // friction holds the pile up
+  const FallFit ref = fit_fall(r.top.t, h_cm, scene.gravity, r.fall.S0, r.fall.t_fit_end, InitialVelocity::fitted);
+  EXPECT_NEAR(r.fall.gamma, ref.gamma, 1e-12);  // measured 6e-15 apart
+  EXPECT_LT(r.fall.gamma, 1.0);
+  EXPECT_GT(r.fall.gamma, 0.0);
+  EXPECT_EQ(r.fall.K_mu_w, -std::log(r.fall.gamma) / r.fall.S0);
+  // The rebuilt centre of mass is the measured one.
+  for (size_t k = 0; k < h_cm.size(); ++k) EXPECT_NEAR(r.top.h_cm[k], h_cm[k], 1e-15) << "t = " << r.top.t[k];
 }
 
 TEST(RunScene, FrictionlessWallsLetThePileFallAtG) {
@@ -175,7 +259,7 @@ TEST(RunScene, WatchdogStopIsAStatusWithPartialResults) {
   scene.stability.max_events = 5000;  // stops within the relaxation
   const RunResult r = run_scene(scene);
   EXPECT_EQ(r.status, "event_limit");
-  EXPECT_FALSE(r.message.empty());
+  EXPECT_EQ(r.message, "reached max_events = 5000");
   EXPECT_LT(r.end_time, 0.0);
   EXPECT_EQ(r.pair_collisions + r.wall_collisions + r.piston_collisions, 5000);
   EXPECT_TRUE(std::isnan(r.v_rms_t0));  // t = 0 never reached

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <vector>
+
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
+#include "fallens/observers/pile_top.hpp"
 
 using namespace fallens;
 
@@ -35,6 +39,68 @@ TEST(SnapshotRecorder, RecordsEveryParticleAtTheChosenTimes) {
     EXPECT_EQ(last.at(i, 4), now.w[i]);
   }
   // At t = 0 the pile still rests on the piston: every disk above y = 0.
+  ASSERT_EQ(r.positions[0].rows, 150u);
+  ASSERT_EQ(r.positions[0].cols, 5u);
   for (size_t i = 0; i < r.positions[0].rows; ++i)
     EXPECT_GE(r.positions[0].at(i, 1) - scene.radius(), -1e-6 * scene.particles.diameter);
+}
+
+// Observers only watch: sample times split the run into segments (run_until stops at each), and
+// a collision observer switches the engine to its observed path, yet the run is the same one bit
+// for bit, and so is every counter.
+TEST(SnapshotRecorder, WatchedRunIsThePlainRunBitForBit) {
+  Scene scene;
+  scene.particles.count = 300;
+  scene.width = 10.1 * scene.particles.diameter;
+  scene.protocol.t_relax = 0.01;
+  scene.protocol.t_end = 0.03;
+  const ParticleArrays initial = build_initial_state(scene);
+
+  Engine plain(scene, initial);
+  ASSERT_TRUE(plain.run().ok());
+
+  Engine watched(scene, initial);
+  SnapshotSpec snaps;
+  snaps.enabled = true;
+  snaps.times = {-0.005, 0.0, 0.0101, 0.02, 0.0299};  // within the relaxation too
+  SnapshotRecorder recorder(snaps);
+  TopSpec top;
+  top.enabled = true;
+  top.dt = 7e-4;  // off the snapshot times: more segments
+  PileTop pile_top(top, CrackSpec{}, scene.protocol.t_end);
+  struct Count : Observer {
+    int64_t n = 0;
+    bool wants_collisions() const override { return true; }
+    void on_collision(const CollisionRecord&) override { ++n; }
+  } count;
+  watched.add_observer(recorder);
+  watched.add_observer(pile_top);
+  watched.add_observer(count);
+  ASSERT_TRUE(watched.run().ok());
+  ASSERT_EQ(recorder.result().times.size(), 5u);
+  ASSERT_EQ(pile_top.result().t.size(), 43u);  // 0, 0.7 ms, ..., 29.4 ms
+
+  EXPECT_EQ(plain.time(), watched.time());
+  const Snapshot a = plain.snapshot(), b = watched.snapshot();
+  const auto same_bits = [](const std::vector<double>& u, const std::vector<double>& v) {
+    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
+  };
+  ASSERT_EQ(a.x.size(), 300u);
+  EXPECT_TRUE(same_bits(a.x, b.x));
+  EXPECT_TRUE(same_bits(a.y, b.y));
+  EXPECT_TRUE(same_bits(a.vx, b.vx));
+  EXPECT_TRUE(same_bits(a.vy, b.vy));
+  EXPECT_TRUE(same_bits(a.w, b.w));
+  const EngineCounters& p = plain.counters();
+  const EngineCounters& q = watched.counters();
+  EXPECT_EQ(p.pair_collisions, q.pair_collisions);
+  EXPECT_EQ(p.wall_collisions, q.wall_collisions);
+  EXPECT_EQ(p.piston_collisions, q.piston_collisions);
+  EXPECT_EQ(p.shell_crossings, q.shell_crossings);
+  EXPECT_EQ(p.stale_events, q.stale_events);
+  EXPECT_EQ(p.tc_collisions, q.tc_collisions);
+  EXPECT_EQ(std::memcmp(&p.energy_dissipated, &q.energy_dissipated, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&p.max_overlap, &q.max_overlap, sizeof(double)), 0);
+  EXPECT_EQ(count.n, q.collisions());
+  EXPECT_GT(p.collisions(), 10000);  // a run long enough to part at the first difference
 }

@@ -3,16 +3,24 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
+#include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 
 using namespace fallens;
 
 namespace {
 
-CollisionRecord wall_hit(Partner wall, double t, double y, double px) {
+// A wall hit handing the wall the normal momentum `normal` >= 0. The record holds the impulse on
+// the particle, along the wall normal n (from the contact to the centre, into the box): the left
+// wall (n = +x) pushes the particle to the right, px = +normal; the right wall (n = -x) to the
+// left, px = -normal.
+CollisionRecord wall_hit(Partner wall, double t, double y, double normal) {
   const double nx = wall == Partner::kLeftWall ? 1.0 : -1.0;
-  return CollisionRecord{t, 0, static_cast<int32_t>(wall), px, 0.01, nx, 0.0, 0.0, y, 0.0, false};
+  const double cx = wall == Partner::kLeftWall ? 0.0 : 0.03;
+  return CollisionRecord{t, 0, static_cast<int32_t>(wall), nx * normal, 0.01, nx, 0.0, cx, y, 0.0, false};
 }
 
 double sum(const Table& t) {
@@ -48,7 +56,7 @@ TEST(WallPressure, KnownImpulseGivesItsPressureInItsSegmentAndWindowOnly) {
   const WallSegments seg{-0.05, 0.01, 12};
   WallPressure obs(spec, seg, 0.05);
   const double impulse = 3e-4;                       // kg m/s
-  obs.on_collision(wall_hit(Partner::kLeftWall, 0.01505, 0.0037, -impulse));  // segment 5, window 1
+  obs.on_collision(wall_hit(Partner::kLeftWall, 0.01505, 0.0037, impulse));  // segment 5, window 1
   const PressureResult r = obs.result(0.05);
   ASSERT_EQ(r.profile_times, spec.profile_times);
   ASSERT_EQ(r.segment_bottoms.size(), 12u);
@@ -110,4 +118,76 @@ TEST(WallPressure, SeriesLengthIsDurationOverDtAndOutOfFrameHitsOnlyInTheTotal) 
   EXPECT_EQ(partial.left_series.cols, 300u);
   EXPECT_EQ(partial.profile_times, (std::vector<double>{0.02}));
   EXPECT_EQ(partial.left_profile.rows, 1u);
+}
+
+// A real run: the pressure series is the normal momentum the walls received, sample by sample.
+// A second collision observer sums |px| over the wall records itself; the series cover
+// [0, t_end] (a hit at exactly t_end goes into the last interval). total_series is a force
+// (momentum / series_dt), the per-wall series a force per unit wall length (/ segment height).
+TEST(WallPressure, SeriesOfARealRunHoldTheWallImpulses) {
+  Scene scene;
+  scene.particles.count = 300;
+  scene.width = 10.1 * scene.particles.diameter;
+  scene.protocol.t_relax = 0.01;
+  scene.protocol.t_end = 0.03;
+  PressureSpec spec;
+  spec.enabled = true;
+  spec.window = 0.01;
+  spec.profile_times = {0.0, 0.02, 0.03};  // the first window lies in the relaxation
+  const WallSegments segments = wall_segments(scene, spec.segment_layers);
+  WallPressure pressure(spec, segments, scene.protocol.t_end);
+  struct Sums : Observer {
+    const PressureSpec& spec;
+    double t_end, frame_lo, frame_hi;
+    double left = 0.0, right = 0.0, total = 0.0;  // kg m/s over [0, t_end]
+    std::vector<double> left_window, right_window;  // per profile time
+    int64_t hits = 0, wrong_sign = 0, out_of_frame = 0;
+    Sums(const PressureSpec& s, double te, const WallSegments& w)
+        : spec(s), t_end(te), frame_lo(w.bottom), frame_hi(w.bottom + static_cast<double>(w.count) * w.height),
+          left_window(s.profile_times.size(), 0.0), right_window(s.profile_times.size(), 0.0) {}
+    bool wants_collisions() const override { return true; }
+    void on_collision(const CollisionRecord& r) override {
+      const bool is_left = r.j == static_cast<int32_t>(Partner::kLeftWall);
+      if (!is_left && r.j != static_cast<int32_t>(Partner::kRightWall)) return;
+      ++hits;
+      wrong_sign += is_left ? !(r.px > 0.0) : !(r.px < 0.0);
+      out_of_frame += !(r.contact_y >= frame_lo && r.contact_y < frame_hi);
+      const double p = std::abs(r.px);
+      for (size_t k = 0; k < spec.profile_times.size(); ++k)
+        if (r.time > spec.profile_times[k] - spec.window && r.time <= spec.profile_times[k])
+          (is_left ? left_window : right_window)[k] += p;
+      if (r.time < 0.0 || r.time > t_end) return;
+      total += p;
+      (is_left ? left : right) += p;
+    }
+  } sums(spec, scene.protocol.t_end, segments);
+  Engine engine(scene, build_initial_state(scene));
+  engine.add_observer(pressure);
+  engine.add_observer(sums);
+  ASSERT_TRUE(engine.run().ok());
+  const PressureResult r = pressure.result(engine.time());
+  EXPECT_GT(sums.hits, 1000);
+  EXPECT_EQ(sums.wrong_sign, 0);
+  EXPECT_EQ(sums.out_of_frame, 0);  // so every hit is in the per-wall series too
+  ASSERT_EQ(r.total_series.size(), 300u);
+  ASSERT_GT(sums.left, 0.0);
+  ASSERT_GT(sums.right, 0.0);
+  double total = 0.0;
+  for (const double f : r.total_series) total += f;
+  EXPECT_NEAR(total * r.series_dt, sums.total, 1e-12 * sums.total);
+  const double per_length = r.series_dt * r.segment_height;
+  EXPECT_NEAR(sum(r.left_series) * per_length, sums.left, 1e-12 * sums.left);
+  EXPECT_NEAR(sum(r.right_series) * per_length, sums.right, 1e-12 * sums.right);
+  // Profiles: momentum in (T - window, T] over window and segment height, relaxation included.
+  ASSERT_EQ(r.profile_times, spec.profile_times);
+  for (size_t k = 0; k < r.profile_times.size(); ++k) {
+    double left = 0.0, right = 0.0;
+    for (size_t s = 0; s < r.left_profile.cols; ++s) {
+      left += r.left_profile.at(k, s);
+      right += r.right_profile.at(k, s);
+    }
+    ASSERT_GT(sums.left_window[k], 0.0);
+    EXPECT_NEAR(left * r.window * r.segment_height, sums.left_window[k], 1e-12 * sums.left_window[k]) << k;
+    EXPECT_NEAR(right * r.window * r.segment_height, sums.right_window[k], 1e-12 * sums.right_window[k]) << k;
+  }
 }
