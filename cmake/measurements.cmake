@@ -20,7 +20,7 @@ target_link_libraries(fallens_measurements
   PRIVATE fallens_warnings)
 
 foreach(_fallens_test IN ITEMS packing_fraction wall_pressure pile_top blocks_and_cracks
-                               energy_balance snapshot_recorder run)
+                               energy_balance snapshot_recorder run fall_protocol)
   fallens_add_test(test_${_fallens_test}
     SOURCES ${_fallens_measurements_root}/tests/test_${_fallens_test}.cpp
     LIBS fallens_measurements LABELS unit)

@@ -22,12 +22,14 @@ contacts:             # Fig. 3(b)
 
 protocol:
   lattice_spacing_d: 1.01  # triangular lattice constant s = 1.01 d (II B 3)
-  v0: 0.06            # m/s, velocities uniform in [-v0, v0]; the paper quotes the result,
-                      # an rms velocity of about 0.05 m/s at t = 0
+  v0: 0.06            # m/s, velocities uniform in [-v0, v0] (an rms of 0.049 m/s at -t_r)
   t_relax: 0.05       # s, relaxation on the piston from -t_r to 0 with eps = eps_w = 1 and
                       # mu = mu_w = 0 (II B 3)
   t_end: 0.1          # s: the snapshots of Fig. 3 reach t = 0.08 s
   remove_piston: true # "at time t = 0 we remove the bottom"
+  v_rms_at_removal: 0.05  # m/s: "v(t = 0) ~ 0.05 m/s" (Fig. 3b). The elastic relaxation alone
+                      # leaves 0.082 m/s: the lattice settles under gravity and heats itself, so
+                      # all velocities are rescaled by one factor at t = 0
   seed: 1
 
 stability:

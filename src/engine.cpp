@@ -21,6 +21,7 @@ std::string_view to_string(RunStatus s) {
     case RunStatus::kOverlap: return "overlap";
     case RunStatus::kNonFinite: return "non_finite";
     case RunStatus::kEventLimit: return "event_limit";
+    case RunStatus::kInterrupted: return "interrupted";
   }
   return "unknown";
 }
@@ -89,10 +90,12 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
   prefetch_ = n >= 20000;  // beyond the caches (a speed hint, no effect on results)
   block_start_time_ = now_;
   // Relaxation (paper II B 3): elastic and frictionless everywhere, on the piston.
-  if (now_ < 0.0)
+  if (now_ < 0.0) {
     enter_phase(Phase{kElasticSmooth, &relax_wall_, &relax_wall_, kElasticSmooth, true, false, false, 0.0});
-  else
+  } else {
+    rescale_to_removal_speed();
     enter_phase(fall_phase());
+  }
 }
 
 Engine::Phase Engine::fall_phase() const {
@@ -113,6 +116,24 @@ void Engine::add_observer(Observer& observer) {
   std::sort(sample_times_.begin(), sample_times_.end());
   sample_times_.erase(std::unique(sample_times_.begin(), sample_times_.end()), sample_times_.end());
   next_sample_ = 0;
+}
+
+void Engine::rescale_to_removal_speed() {
+  const double target = scene_.protocol.v_rms_at_removal;
+  if (!(target > 0.0) || bodies_.empty()) return;
+  double sum = 0.0;
+  for (Body& b : bodies_) {
+    fly(b, now_);
+    sum += b.vx * b.vx + b.vy * b.vy;
+  }
+  if (!(sum > 0.0)) return;  // a pile at rest has no direction to scale
+  // One factor for all: the relaxed velocity field keeps its shape, only its temperature is set.
+  const double f = target / std::sqrt(sum / static_cast<double>(bodies_.size()));
+  for (Body& b : bodies_) {
+    b.vx *= f;
+    b.vy *= f;
+    b.w *= f;
+  }
 }
 
 void Engine::enter_phase(const Phase& phase) {
@@ -192,13 +213,15 @@ StopReason Engine::run_until(double t_target) {
     }
     if (!stop.ok()) return stop;
     now_ = segment_end;
+    const bool removal = relaxing && now_ >= 0.0;
+    if (removal) rescale_to_removal_speed();  // before the t = 0 samples see the velocities
     while (next_sample_ < sample_times_.size() && sample_times_[next_sample_] <= now_) {
       const Snapshot snap = snapshot(sample_times_[next_sample_]);
       const SnapshotContext ctx = context();
       for (Observer* o : observers_) o->on_sample(snap, ctx);
       ++next_sample_;
     }
-    if (relaxing && now_ >= 0.0) {
+    if (removal) {
       // t = 0 (paper II B 3): the piston goes, dissipation and friction switch on.
       enter_phase(fall_phase());
     }
@@ -296,6 +319,12 @@ bool Engine::watchdog(double t, StopReason& stop) {
   const int64_t events = block_events_;
   block_events_ = 0;
   block_start_time_ = t;
+  if (stop_check_ && stop_check_()) {
+    stop.status = RunStatus::kInterrupted;
+    stop.message = "stop requested";
+    stop.time = now_ = t;
+    return false;
+  }
   if (span >= min_span) return true;
   std::ostringstream msg;
   msg << events << " events within " << span << " s at t = " << t << " s (limit "

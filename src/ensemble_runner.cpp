@@ -279,8 +279,9 @@ class Master {
     h5::require_writable(opt_.output);  // before any run starts
     const std::vector<int64_t> wanted = shard_indices(static_cast<int64_t>(plan_.runs.size()), opt_.shard, opt_.shards);
     const PlanInfo info = plan_info(plan_, opt_);
-    if (opt_.resume && already_complete(info)) {
-      std::cout << "fallens: " << opt_.output << " is already complete (" << wanted.size() << " runs)\n";
+    if (const int64_t held = opt_.resume ? runs_if_complete(info) : -1; held >= 0) {
+      std::cout << "fallens: " << opt_.output << " is already complete (" << held << " of "
+                << plan_.runs.size() << " planned runs)\n";
       release_workers();
       return kExitOk;
     }
@@ -346,13 +347,16 @@ class Master {
 
 
  private:
-  bool already_complete(const PlanInfo& info) {
+  // The runs the output holds if it is this ensemble's complete file (fewer than planned when
+  // target_standard_error left some out), else -1.
+  int64_t runs_if_complete(const PlanInfo& info) {
     std::lock_guard lock(hdf5_mutex());
-    if (!fs::exists(opt_.output) || !h5::is_valid_hdf5(opt_.output)) return false;
+    if (!fs::exists(opt_.output) || !h5::is_valid_hdf5(opt_.output)) return -1;
     h5::File f = h5::File::open_read(opt_.output);
     const h5::Group root = f.root();
-    return root.has_attr("complete") && root.attr_int("complete") == 1 && root.has("ensemble") &&
-           root.open_group("ensemble").attr_string("fingerprint") == info.fingerprint;
+    const bool complete = root.has_attr("complete") && root.attr_int("complete") == 1 && root.has("ensemble") &&
+                          root.open_group("ensemble").attr_string("fingerprint") == info.fingerprint;
+    return complete ? static_cast<int64_t>(root.open_group("runs").children().size()) : -1;
   }
 
   void prepare_checkpoints(const PlanInfo& info) {
@@ -628,6 +632,10 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
   const int64_t failed = assemble(output, info, sources, complete);
   std::cout << "fallens: merged " << shards.size() << " shards into " << output << " (" << sources.size()
             << " of " << info.planned_runs << " runs" << (complete ? "" : ", incomplete") << ")\n";
+  if (!complete) {
+    std::cerr << "fallens: " << output << " is incomplete: shards are missing runs (exit 3)\n";
+    return kExitRunsFailed;
+  }
   return failed > 0 ? kExitRunsFailed : kExitOk;
 }
 

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -34,7 +35,8 @@ constexpr const char* kOverview =
     "fallens " FALLENS_VERSION " - event-driven ensembles of a granular pile falling between\n"
     "frictional walls (Luding, Duran, Clement, Rajchenbach, PRE 1996).\n\n"
     "Usage:\n"
-    "  fallens run SCENE.yaml [-o FILE] [--seed N]   simulate one scene into an HDF5 (H5MD) file\n"
+    "  fallens run SCENE.yaml [-o FILE] [--seed N] [-q]\n"
+    "                                               simulate one scene into an HDF5 (H5MD) file\n"
     "  fallens plan ENSEMBLE.yaml                   print the expanded run table, run nothing\n"
     "  mpirun -n N fallens ENSEMBLE.yaml [-o FILE] [--resume] [--shard I/N]\n"
     "                                               run an ensemble on N ranks into one file\n"
@@ -42,14 +44,27 @@ constexpr const char* kOverview =
     "  fallens --version\n\n"
     "Try: fallens run scenes/duran1996.yaml    or    mpirun -n 2 fallens ensembles/default.yaml\n"
     "Exit codes: 0 ok, 2 bad input, 3 some runs failed, 130/143 interrupted (results kept).\n"
-    "Run 'fallens COMMAND --help' for the options of a command.\n";
+    "Run 'fallens COMMAND --help' or 'fallens ENSEMBLE.yaml --help' for the options.\n";
 
 std::string default_output(const std::string& input) { return fs::path(input).stem().string() + ".h5"; }
 
+// -o must name a file, and never the input: writing HDF5 over the YAML would lose it.
+void check_output(const CLI::Option* option, const std::string& output, const std::string& input) {
+  if (option->count() > 0 && output.empty()) throw std::invalid_argument("-o: the output file name is empty");
+  if (!output.empty() && fs::exists(output) && fs::exists(input) && fs::equivalent(output, input))
+    throw std::invalid_argument("-o " + output + " is the input file: choose another output file");
+}
+
+// A whole string of decimal digits into a non-negative int.
+bool parse_count(const std::string& text, int& value) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc() && end == text.data() + text.size() && value >= 0;
+}
+
 // Command-line mistakes are bad input like any other: "fallens: REASON" and exit code 2, as the
 // overview promises, not CLI11's own codes (106, 109, ...). --help and --version still exit 0.
-// Returns the exit code to stop with, or -1 to go on.
-int parse_command_line(CLI::App& app, int argc, char** argv) {
+// Returns the exit code to stop with, or -1 to go on. `help` is the command that lists the options.
+int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& help) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -57,7 +72,7 @@ int parse_command_line(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "fallens: " << e.what() << "\nRun '" << app.get_name() << " --help' for the options.\n";
+    std::cerr << "fallens: " << e.what() << "\nRun '" << help << " --help' for the options.\n";
     return kExitUsage;
   }
   return -1;
@@ -112,16 +127,31 @@ int cmd_run(int argc, char** argv) {
   uint64_t seed = 0;
   bool quiet = false;
   app.add_option("scene", scene_path, "scene YAML file (see scenes/duran1996.yaml)")->required();
-  app.add_option("-o,--output", output, "output file (default: SCENE name with .h5)");
+  const CLI::Option* output_option = app.add_option("-o,--output", output, "output file (default: SCENE name with .h5)");
   const CLI::Option* seed_option = app.add_option("--seed", seed, "override the scene's seed (0 .. 2^64-1)")
-                                      ->check(CLI::Validator(
-                                          [](const std::string& v) {
-                                            return v.find('-') == std::string::npos ? std::string()
-                                                                                     : "must be >= 0, got " + v;
-                                          },
-                                          "UINT64"));
+                                       ->check(CLI::Validator(
+                                           [](const std::string& v) {
+                                             if (v.find('-') != std::string::npos) return "must be >= 0, got " + v;
+                                             uint64_t parsed = 0;
+                                             const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), parsed);
+                                             return ec == std::errc() && end == v.data() + v.size()
+                                                        ? std::string()
+                                                        : "must be an integer in 0 .. 18446744073709551615, got " + v;
+                                           },
+                                           ""))
+                                       ->type_name("N");
   app.add_flag("-q,--quiet", quiet, "no progress line");
-  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
+  if (const int stop = parse_command_line(app, argc, argv, "fallens run"); stop >= 0) return stop;
+  check_output(output_option, output, scene_path);
+  if (const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE"); ranks && std::atoi(ranks) > 1) {
+    const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (rank && std::atoi(rank) != 0) return kExitUsage;  // rank 0 says why
+    throw std::invalid_argument(std::string("'fallens run' simulates one scene on one core, but mpirun started it ") +
+                                ranks + " times: run it without mpirun, or put the scene in an ensemble file");
+  }
+  if (is_ensemble_file(scene_path))
+    throw std::invalid_argument(scene_path + " is an ensemble file (it has scene_file): run it with "
+                                "'mpirun -n N fallens " + scene_path + "'");
   Scene scene = load_scene_file(scene_path);
   if (seed_option->count() > 0) scene.protocol.seed = seed;
   if (output.empty()) output = default_output(scene_path);
@@ -151,7 +181,7 @@ int cmd_plan(int argc, char** argv) {
   CLI::App app{"Print the expanded run table of an ensemble (index, sweep values, seed); run nothing.", "fallens plan"};
   std::string path;
   app.add_option("ensemble", path, "ensemble YAML file")->required();
-  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
+  if (const int stop = parse_command_line(app, argc, argv, "fallens plan"); stop >= 0) return stop;
   std::cout << format_plan(load_ensemble_file(path));
   return kExitOk;
 }
@@ -162,7 +192,10 @@ int cmd_merge(int argc, char** argv) {
   std::vector<std::string> shards;
   app.add_option("output", output, "merged file")->required();
   app.add_option("shards", shards, "shard files (fallens ENSEMBLE --shard I/N)")->required()->check(CLI::ExistingFile);
-  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
+  if (const int stop = parse_command_line(app, argc, argv, "fallens merge"); stop >= 0) return stop;
+  for (const std::string& shard : shards)
+    if (fs::exists(output) && fs::equivalent(output, shard))
+      throw std::invalid_argument("output " + output + " is also a shard: choose another output file");
   return merge_shards(output, shards);
 }
 
@@ -171,27 +204,31 @@ int cmd_ensemble(int argc, char** argv) {
   std::string path, output, shard;
   EnsembleOptions opt;
   app.add_option("ensemble", path, "ensemble YAML file (see ensembles/)")->required();
-  app.add_option("-o,--output", output, "output file (default: the ensemble's output key, or its name with .h5)");
+  const CLI::Option* output_option =
+      app.add_option("-o,--output", output, "output file (default: the ensemble's output key, or its name with .h5)");
   app.add_flag("--resume", opt.resume, "reuse the runs already checkpointed in OUTPUT.d/; exit at once if OUTPUT is complete");
   app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
   app.set_version_flag("--version", "fallens " FALLENS_VERSION);
-  if (const int stop = parse_command_line(app, argc, argv); stop >= 0) return stop;
+  if (const int stop = parse_command_line(app, argc, argv, "fallens ENSEMBLE.yaml"); stop >= 0) return stop;
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   int code = kExitOk;
   try {
+    check_output(output_option, output, path);
     if (!shard.empty()) {
       const auto slash = shard.find('/');
-      if (slash == std::string::npos) throw std::invalid_argument("--shard: expected I/N, got '" + shard + "'");
-      opt.shard = std::stoi(shard.substr(0, slash));
-      opt.shards = std::stoi(shard.substr(slash + 1));
-      if (opt.shards < 1 || opt.shard < 0 || opt.shard >= opt.shards)
+      if (slash == std::string::npos || !parse_count(shard.substr(0, slash), opt.shard) ||
+          !parse_count(shard.substr(slash + 1), opt.shards))
+        throw std::invalid_argument("--shard: expected I/N with integers I and N, got '" + shard + "'");
+      if (opt.shards < 1 || opt.shard >= opt.shards)
         throw std::invalid_argument("--shard: need 0 <= I < N, got '" + shard + "'");
     }
     const EnsemblePlan plan = load_ensemble_file(path);
     opt.output = !output.empty() ? output : !plan.output.empty() ? plan.output : default_output(path);
+    if (fs::exists(opt.output) && fs::equivalent(opt.output, path))
+      throw std::invalid_argument("output " + opt.output + " is the ensemble file itself: choose another output file");
     opt.progress_tty = isatty(STDERR_FILENO);
     code = run_ensemble(plan, opt, MPI_COMM_WORLD);
   } catch (const std::exception& e) {  // bad input: every rank knows, rank 0 says it

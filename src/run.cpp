@@ -82,7 +82,8 @@ struct Measurements {
 
 // Runs to t_end in one call, or in 100 steps with a progress report and a stop check after
 // each. Stepping only adds stopping points to run_until, which processes the same events in the
-// same order. Sets `interrupted` if options.stop_requested ended the run before t_end.
+// same order. Sets `interrupted` if options.stop_requested ended the run at a step before t_end
+// (the engine asks it too, every few ms, and then stops between events with kInterrupted).
 StopReason run_to_end(Engine& engine, double t_end, const RunOptions& options, Clock::time_point wall_start,
                       bool& interrupted) {
   const double t_start = engine.time();
@@ -104,22 +105,29 @@ StopReason run_to_end(Engine& engine, double t_end, const RunOptions& options, C
   return stop;
 }
 
-// Gamma of the fall before the first crack (paper III A, Eq. 7: Gamma = exp(-S0 K mu_w), S0 =
-// h_top(0)/L), fitted to the centre of mass, h_cm(t) = h_cm(0) + v t - Gamma g t^2/2, not to the
-// top as in Fig. 6. The ED pile is a dense hot gas (paper II C 1 ii): after the relaxation single
+// Gamma of the fall before the first crack (paper III A, Eq. 7: Gamma = exp(-S0 K mu_w)), fitted
+// to the centre of mass, h_cm(t) = h_cm(0) + v_cm(0) t - Gamma g t^2/2, not to the top as in
+// Fig. 6. The ED pile is a dense hot gas (paper II C 1 ii): after the relaxation single
 // particles fly above it, so max(y + a) may follow one particle's free flight for tens of ms,
 // and once released the pile dilates, its top lagging behind the centre of mass by tenths of g
-// even between frictionless walls (measured: Gamma_top = 0.6-0.8 there, 300 particles). The centre of mass feels only the walls (pair impulses cancel), so
-// its Gamma is 1 - F_frict/(M g) exactly: 1 between frictionless walls. Its velocity at t = 0
-// (the relaxed pile still breathes, a few mm/s) is fitted, not fixed.
+// even between frictionless walls (measured: Gamma_top = 0.6-0.8 there, 300 particles). The
+// centre of mass feels only the walls (pair impulses cancel), so its Gamma is 1 - F_frict/(M g)
+// exactly: 1 between frictionless walls. Its velocity at t = 0 (the relaxed pile still
+// breathes, a few mm/s) is measured, not fitted: wall friction builds up during the fall, and a
+// free velocity would absorb that curvature (paper scene: v fitted -0.070 m/s against -0.004
+// measured, Gamma 0.66 against 0.79). S0 = h0/L with h0 the lattice's height, as in the paper
+// ("80 layers so that S0 ~ 3.5"), not h_top(0), which flyers raise by a few d.
 FallSummary summarise_fall(const TopResult& top, double t_fit_end, const Scene& scene) {
   FallSummary f;
   f.gamma = f.gamma_stderr = f.K_mu_w = f.K_mu_w_stderr = f.S0 = f.h0 = kNaN;
   f.t_fit_end = t_fit_end;
   if (top.t.empty() || top.t.front() != 0.0) return f;
-  f.h0 = top.h_top.front();
+  f.h0 = initial_pile_height(scene);
   f.S0 = f.h0 / scene.width;
-  const FallFit fit = fit_fall(top.t, top.h_cm, scene.gravity, f.S0, t_fit_end, InitialVelocity::fitted);
+  const double v0 = top.v_cm.front();
+  std::vector<double> h_less_v0_t(top.t.size());
+  for (size_t i = 0; i < top.t.size(); ++i) h_less_v0_t[i] = top.h_cm[i] - v0 * top.t[i];
+  const FallFit fit = fit_fall(top.t, h_less_v0_t, scene.gravity, f.S0, t_fit_end, InitialVelocity::zero);
   f.gamma = fit.gamma;
   f.gamma_stderr = fit.gamma_stderr;
   f.K_mu_w = fit.K_mu_w;
@@ -201,7 +209,9 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   // What was measured before an exception in the run is kept, like after a watchdog stop.
   try {
     bool interrupted = false;
+    if (options.stop_requested) engine->set_stop_check(options.stop_requested);
     const StopReason stop = run_to_end(*engine, scene.protocol.t_end, options, wall_start, interrupted);
+    interrupted = interrupted || stop.status == RunStatus::kInterrupted;
     r.status = interrupted ? "interrupted" : std::string(to_string(stop.status));
     r.message = interrupted ? "stopped on request at t = " + std::to_string(engine->time()) + " s" : stop.message;
   } catch (const std::exception& e) {

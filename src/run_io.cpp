@@ -104,6 +104,7 @@ void fields(Io& io, P& p) {
   io.vec("h_top", p.h_top);
   io.vec("h_bottom", p.h_bottom);
   io.vec("h_cm", p.h_cm);
+  io.vec("v_cm", p.v_cm);
 }
 
 template <class Io, PartOf<BlockAccelerations> P>

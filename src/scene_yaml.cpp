@@ -12,21 +12,6 @@
 
 namespace fallens {
 
-double lattice_row_height(const Scene& scene) {
-  const double d = scene.particles.diameter, s = scene.protocol.lattice_spacing * d;
-  // The same rule build_initial_state follows: without room for shifted rows, columns.
-  const bool columns = lattice_rows(scene.width, d, scene.protocol.lattice_spacing).odd == 0;
-  return columns ? s : s * std::sqrt(3.0) / 2.0;
-}
-
-double initial_pile_height(const Scene& scene) {
-  const int64_t layers = lattice_layers(scene.width, scene.particles.diameter,
-                                        scene.protocol.lattice_spacing, scene.particles.count);
-  return static_cast<double>(layers) * lattice_row_height(scene);
-}
-
-double initial_aspect_ratio(const Scene& scene) { return initial_pile_height(scene) / scene.width; }
-
 WallSpan wall_span(const Scene& scene) {
   const double t = scene.protocol.t_end;
   // A particle leaving the lattice downwards at v0 in free fall is as deep as any can be.
@@ -61,7 +46,8 @@ constexpr std::string_view kRandomKeys[] = {"amplitude", "correlation_length",
                                             "correlation_length_d", "correlation_length_h0",
                                             "mean", "seed"};
 constexpr std::string_view kProtocolKeys[] = {"lattice_spacing", "lattice_spacing_d", "v0",
-                                              "t_relax", "t_end", "remove_piston", "seed"};
+                                              "t_relax", "t_end", "remove_piston",
+                                              "v_rms_at_removal", "seed"};
 constexpr std::string_view kStabilityKeys[] = {"t_c", "overlap_tolerance", "overlap_tolerance_d",
                                                "max_rate_per_particle", "max_events"};
 constexpr std::string_view kMeasureKeys[] = {"packing", "pressure", "top",
@@ -134,6 +120,21 @@ void require_diameter(const Reader& r, const Length& length, const Scale& scale,
       length.unit == Unit::kDiameter ? "1" : "d = " + detail::format_number(scale.d) + " m";
   r.require(*length.item, length.diameters(scale) >= 1.0,
             "must be >= " + bound + " (" + std::string(why) + ")");
+}
+
+// L > d (a particle as wide as the box touches both walls at once and time stops), and at most
+// kMaxWidth d: the cell grid takes about 8 bytes per d of width, however few the particles.
+constexpr double kMaxWidth = 1e7;
+void require_width(const Reader& r, const Length& length, const Scale& scale) {
+  const bool in_d = length.unit == Unit::kDiameter;
+  const double w = length.diameters(scale);
+  r.require(*length.item, w > 1.0,
+            "must be > " + (in_d ? std::string("1") : "d = " + detail::format_number(scale.d) + " m") +
+                " (the container must be wider than a particle)");
+  r.require(*length.item, w <= kMaxWidth,
+            "must be <= " + (in_d ? detail::format_number(kMaxWidth)
+                                  : detail::format_number(kMaxWidth * scale.d) + " m = 1e7 d") +
+                " (the cell grid takes about 8 bytes per d of width)");
 }
 
 // k t_end / 5 for k = first .. 4, computed as k (t_end / 5): for t_end = 0.1 s that gives the
@@ -336,8 +337,14 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     m.pressure.enabled = true;
     m.pressure.segment_layers = g.number("segment_layers", m.pressure.segment_layers, Range::kPositive);
     m.pressure.window = g.number("window", m.pressure.window, Range::kPositive);
+    // Longer than the fall, a window would divide its impulse by time that was never simulated,
+    // and a series step longer than it would leave the series empty.
+    if (const Item* w = g.get("window"))
+      r.require(*w, m.pressure.window <= p.t_end, "must be <= t_end = " + detail::format_number(p.t_end) + " s");
     m.pressure.profile_times = read_times(r, g, "profile_times", m.pressure.profile_times, p);
     m.pressure.series_dt = g.number("series_dt", m.pressure.series_dt, Range::kPositive);
+    if (const Item* dt = g.get("series_dt"))
+      r.require(*dt, m.pressure.series_dt <= p.t_end, "must be <= t_end = " + detail::format_number(p.t_end) + " s");
   }
   if (const Item* i = f.get("top")) {
     const Fields g(r, *i, kDtKeys);
@@ -378,7 +385,7 @@ Scene read_geometry(const Reader& r, const Fields& top) {
   s.width = 20.2 * d;  // the paper's L, for whatever d
   if (const auto w = find_length(top, "width", false, Range::kAny)) {
     s.width = w->metres(scale);
-    require_diameter(r, *w, scale, "the container must hold a particle");
+    require_width(r, *w, scale);
   }
   s.gravity = top.number("gravity", s.gravity, Range::kNonNegative);
 
@@ -392,6 +399,7 @@ Scene read_geometry(const Reader& r, const Fields& top) {
   p.t_relax = protocol.number("t_relax", p.t_relax, Range::kNonNegative);
   p.t_end = protocol.number("t_end", p.t_end, Range::kPositive);
   p.remove_piston = protocol.boolean("remove_piston", p.remove_piston);
+  p.v_rms_at_removal = protocol.number("v_rms_at_removal", p.v_rms_at_removal, Range::kNonNegative);
   if (const Item* i = protocol.get("seed")) p.seed = r.unsigned_integer(*i);
 
   const std::string count_keys[] = {"count", "layers"};
@@ -578,6 +586,7 @@ std::string scene_to_yaml(const Scene& s) {
   y += "  t_relax: " + num(p.t_relax) + "\n";
   y += "  t_end: " + num(p.t_end) + "\n";
   y += std::string("  remove_piston: ") + (p.remove_piston ? "true" : "false") + "\n";
+  y += "  v_rms_at_removal: " + num(p.v_rms_at_removal) + "\n";
   y += "  seed: " + std::to_string(p.seed) + "\n";
   const StabilitySpec& st = s.stability;
   y += "stability:\n";

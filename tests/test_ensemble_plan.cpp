@@ -296,7 +296,7 @@ TEST(EnsemblePlan, EnsembleLevelErrors) {
     (void)load_ensemble_file("no/such/ensemble.yaml");
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "no/such/ensemble.yaml:0: file: cannot open ensemble file "
+    EXPECT_STREQ(e.what(), "no/such/ensemble.yaml: cannot open ensemble file "
                            "'no/such/ensemble.yaml': No such file or directory");
   }
 }

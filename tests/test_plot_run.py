@@ -61,7 +61,7 @@ class RunFiles(unittest.TestCase):
             self.assertEqual(set(run["timing"].attrs), {"wall_seconds", "cpu_seconds"})
             self.assertEqual(set(run), {"scene", "timing", "packing", "pressure", "top", "cracks",
                                         "blocks", "energy", "snapshots"})
-            self.assertEqual(set(run["top"]), {"t", "h_top", "h_bottom", "h_cm"})
+            self.assertEqual(set(run["top"]), {"t", "h_top", "h_bottom", "h_cm", "v_cm"})
             self.assertEqual(run["packing/fraction"].shape,
                              (len(run["packing/times"]), len(run["packing/heights"])))
             self.assertEqual(run["pressure/left_profile"].shape,

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 
 using namespace fallens;
 
@@ -75,7 +76,7 @@ TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
   for (const Crack& c : r.cracks) EXPECT_EQ(c.t.size(), c.width.size());
 
   EXPECT_GT(r.fall.points, 3);
-  EXPECT_NEAR(r.fall.h0, r.top.h_top.front(), 0.0);
+  EXPECT_EQ(r.fall.h0, initial_pile_height(small_scene(true)));  // the lattice's height, not the flyers'
   EXPECT_NEAR(r.fall.S0, r.fall.h0 / (10.1 * 1.5e-3), 1e-12);
 }
 
@@ -130,11 +131,13 @@ TEST(RunScene, ProgressReportsChangeNothing) {
 TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
   const Scene scene = small_scene(true);
   const RunResult plain = run_scene(scene);
-  int asked = 0;
+  int steps = 0;
+  bool stop = false;
   RunOptions options;
-  options.stop_requested = [&] { return ++asked == 60; };
+  options.progress = [&](const RunProgress&) { stop = ++steps == 60; };
+  options.stop_requested = [&] { return stop; };
   const RunResult stopped = run_scene(scene, options);
-  EXPECT_EQ(asked, 60);
+  EXPECT_EQ(steps, 60);
   EXPECT_EQ(stopped.status, "interrupted");
   EXPECT_EQ(stopped.message, "stopped on request at t = 0.014000 s");
   EXPECT_DOUBLE_EQ(stopped.end_time, -0.01 + 0.04 * 60 / 100);  // step 60 of 100 over [-0.01, 0.03]
@@ -143,6 +146,25 @@ TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
   ASSERT_LT(stopped.top.h_top.size(), plain.top.h_top.size());
   for (size_t k = 0; k < stopped.top.h_top.size(); ++k)
     EXPECT_EQ(std::memcmp(&stopped.top.h_top[k], &plain.top.h_top[k], sizeof(double)), 0) << "sample " << k;
+}
+
+// A long step (here the first 1% of a 10 s run on the piston, ~10^5 events) still stops at
+// once: the engine asks between events, once per watchdog block of max(10^4, 10 N) events.
+TEST(RunScene, StopRequestEndsALongStepBetweenEvents) {
+  Scene scene = small_scene(false);
+  scene.protocol.t_end = 10.0;
+  scene.protocol.remove_piston = false;
+  int asked = 0;
+  RunOptions options;
+  options.stop_requested = [&] { return ++asked == 3; };
+  const RunResult stopped = run_scene(scene, options);
+  EXPECT_EQ(asked, 3);  // the third block, inside the first step
+  EXPECT_EQ(stopped.status, "interrupted");
+  EXPECT_LT(stopped.end_time, -0.01 + 10.01 / 100);
+  EXPECT_EQ(stopped.pair_collisions + stopped.wall_collisions + stopped.piston_collisions +
+                stopped.stale_events + stopped.shell_crossings,
+            3 * 10000 - 1);  // every event popped but the 30000th, where it stopped
+  EXPECT_EQ(stopped.message, "stopped on request at t = " + std::to_string(stopped.end_time) + " s");
 }
 
 TEST(RunScene, FrictionalWallsHoldThePileBack) {

@@ -114,6 +114,7 @@ TEST(SceneYaml, DuranFileHasThePaperValues) {
   EXPECT_EQ(s.protocol.t_relax, 0.05);
   EXPECT_EQ(s.protocol.t_end, 0.1);
   EXPECT_TRUE(s.protocol.remove_piston);
+  EXPECT_EQ(s.protocol.v_rms_at_removal, 0.05);  // "v(t = 0) ~ 0.05 m/s" (Fig. 3b)
   EXPECT_EQ(s.stability.t_c, 1e-9);  // the t_c study: within the standard error of TC off
   EXPECT_EQ(s.gravity, 9.81);
   const MeasurementSpec& m = s.measure;
@@ -304,7 +305,7 @@ TEST(SceneYaml, MissingFileIsReportedAtLineZero) {
           (void)load_scene_file("no/such/scene.yaml");
         } catch (const ConfigError& e) {
           EXPECT_STREQ(e.what(),
-                       "no/such/scene.yaml:0: file: cannot open scene file 'no/such/scene.yaml': "
+                       "no/such/scene.yaml: cannot open scene file 'no/such/scene.yaml': "
                        "No such file or directory");
           throw;
         }
@@ -381,10 +382,19 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:3: walls.left.mu_w: must be >= 0, got -1"},
         BadInput{"NegativePistonMu", "piston: {mu: -1}\n", "bad.yaml:1: piston.mu: must be >= 0, got -1"},
         BadInput{"WidthBelowOneDiameter", "width_d: 0.5\n",
-                 "bad.yaml:1: width_d: must be >= 1 (the container must hold a particle), got 0.5"},
+                 "bad.yaml:1: width_d: must be > 1 (the container must be wider than a particle), got 0.5"},
+        BadInput{"WidthOfOneDiameter", "width_d: 1\n",
+                 "bad.yaml:1: width_d: must be > 1 (the container must be wider than a particle), got 1"},
         BadInput{"WidthInMetresBelowOneDiameter", "width: 0.001\n",
-                 "bad.yaml:1: width: must be >= d = 0.0015 m (the container must hold a particle), "
+                 "bad.yaml:1: width: must be > d = 0.0015 m (the container must be wider than a particle), "
                  "got 0.001"},
+        BadInput{"WidthBeyondTheGrid", "width_d: 1e9\n",
+                 "bad.yaml:1: width_d: must be <= 1e+07 (the cell grid takes about 8 bytes per d of width), "
+                 "got 1e9"},
+        BadInput{"PressureWindowLongerThanTheFall", "protocol: {t_end: 0.01}\nmeasure: {pressure: {window: 1}}\n",
+                 "bad.yaml:2: measure.pressure.window: must be <= t_end = 0.01 s, got 1"},
+        BadInput{"PressureSeriesStepLongerThanTheFall", "protocol: {t_end: 0.01}\nmeasure: {pressure: {series_dt: 1}}\n",
+                 "bad.yaml:2: measure.pressure.series_dt: must be <= t_end = 0.01 s, got 1"},
         BadInput{"WidthTwice", "width: 0.03\nwidth_d: 20\n", "bad.yaml:2: width_d: give only one of width, width_d"},
         BadInput{"OverlappingLattice", "protocol: {lattice_spacing_d: 0.9}\n",
                  "bad.yaml:1: protocol.lattice_spacing_d: must be >= 1 (closer lattice sites would "
@@ -399,6 +409,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ZeroDuration", "protocol: {t_end: 0}\n", "bad.yaml:1: protocol.t_end: must be > 0, got 0"},
         BadInput{"NegativeRelaxation", "protocol: {t_relax: -0.01}\n",
                  "bad.yaml:1: protocol.t_relax: must be >= 0, got -0.01"},
+        BadInput{"NegativeRemovalSpeed", "protocol: {v_rms_at_removal: -0.05}\n",
+                 "bad.yaml:1: protocol.v_rms_at_removal: must be >= 0, got -0.05"},
         BadInput{"NegativeTc", "stability: {t_c: -1e-6}\n", "bad.yaml:1: stability.t_c: must be >= 0, got -1e-6"},
         BadInput{"NegativeMaxEvents", "stability: {max_events: -5}\n",
                  "bad.yaml:1: stability.max_events: must be >= 0, got -5"},

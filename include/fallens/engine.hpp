@@ -2,6 +2,7 @@
 // The exact event-driven engine: particles fly on parabolas between instantaneous collisions
 // (paper II B 2). It knows scenes, observers and nothing of YAML, MPI or HDF5.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,7 @@ enum class RunStatus : int32_t {
   kOverlap,             // two particles (or a particle and a wall) overlap beyond tolerance
   kNonFinite,           // a velocity became NaN or infinite
   kEventLimit,          // the scene's max_events was reached
+  kInterrupted,         // the stop check asked to end the run (e.g. Ctrl-C)
 };
 std::string_view to_string(RunStatus);
 
@@ -63,6 +65,10 @@ class Engine {
 
   // Observers must outlive the engine's run calls; add them before running.
   void add_observer(Observer& observer);
+  // Asked once per watchdog block (at least 10^4 events, a few ms): true ends the run there
+  // with status kInterrupted, between two events. Lets a caller stop a run whose simulated
+  // time crawls, which no stop between run_until calls would reach.
+  void set_stop_check(std::function<bool()> check) { stop_check_ = std::move(check); }
 
   // Runs the protocol to t_end: relaxation on the piston, then the fall.
   StopReason run() { return run_until(scene_.protocol.t_end); }
@@ -126,6 +132,8 @@ class Engine {
   };
 
   [[nodiscard]] Phase fall_phase() const;
+  // At t = 0: all particles to now_, velocities scaled to protocol.v_rms_at_removal (if > 0).
+  void rescale_to_removal_speed();
   void enter_phase(const Phase& phase);
   template <bool Rough, bool Observed>
   StopReason advance_to(double t_stop);
@@ -168,6 +176,7 @@ class Engine {
   bool prefetch_ = false;  // large systems: prefetch the coming events' data
   uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched
   std::vector<Observer*> observers_;
+  std::function<bool()> stop_check_;
   std::vector<Observer*> collision_observers_;
   std::vector<double> sample_times_;  // merged from observers, ascending
   size_t next_sample_ = 0;

@@ -17,7 +17,7 @@ namespace fallens {
 enum ExitCode : int {
   kExitOk = 0,
   kExitUsage = 2,        // bad input: YAML, geometry, unwritable output
-  kExitRunsFailed = 3,   // the file is complete but some runs failed
+  kExitRunsFailed = 3,   // some runs failed (the file holds them), or a merge lacks runs
   kExitInterrupted = 130,
   kExitTerminated = 143,
 };
@@ -35,6 +35,7 @@ struct EnsembleOptions {
 int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_Comm comm);
 
 // Combines shard files of one ensemble into `output`, as if the ensemble had run unsharded.
+// Returns kExitRunsFailed if some run failed or the shards lack runs (the file says complete = 0).
 int merge_shards(const std::string& output, const std::vector<std::string>& shards);
 
 }  // namespace fallens

@@ -23,8 +23,8 @@ struct RunOptions {
   // steps, which changes nothing in the result (events are processed in the same order).
   std::function<void(const RunProgress&)> progress;
   // Asked after each of the same 1% steps (set it, and the run steps even without a progress
-  // report): true ends the run there with status "interrupted", keeping what was measured up to
-  // then, e.g. when the user presses Ctrl-C.
+  // report), and by the engine every few ms within a step: true ends the run there with status
+  // "interrupted", keeping what was measured up to then, e.g. when the user presses Ctrl-C.
   std::function<bool()> stop_requested;
 };
 

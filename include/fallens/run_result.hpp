@@ -36,6 +36,7 @@ struct PressureResult {  // Fig. 5; N/m (2D: force per unit wall length)
 struct TopResult {
   std::vector<double> t, h_top, h_bottom;  // s, m: highest particle top and lowest block bottom
   std::vector<double> h_cm;                // m, centre of mass of all particles (the fall fit)
+  std::vector<double> v_cm;                // m/s, its velocity (mean vy)
 };
 
 struct Crack {
@@ -66,8 +67,9 @@ struct Snapshots {
 };
 
 // Continuum fit up to the first crack (paper Eq. 7): Gamma from h_cm(t) = h_cm(0) + v t - Gamma g t^2/2
-// (the centre of mass: the top of an ED pile is set by flyers and dilation, see run.cpp),
-// K mu_w = -ln(Gamma)/S0 with S0 = h0/L and h0 = h_top(0).
+// with v = v_cm(0) measured (the centre of mass: the top of an ED pile is set by flyers and
+// dilation, see run.cpp), K mu_w = -ln(Gamma)/S0 with S0 = h0/L and h0 = layers * row height,
+// the lattice's height (paper II B 3: "80 layers so that S0 ~ 3.5").
 struct FallSummary {
   double gamma = 0.0, gamma_stderr = 0.0;
   double K_mu_w = 0.0, K_mu_w_stderr = 0.0;

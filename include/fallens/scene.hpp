@@ -23,6 +23,11 @@ struct ProtocolSpec {
   double t_relax = 0.05;          // s, relaxation from -t_r to 0 on the piston
   double t_end = 0.1;             // s, end of the fall
   bool remove_piston = true;      // false keeps the piston after t = 0 (a pile at rest)
+  // m/s; > 0 rescales every velocity at t = 0 to this rms speed sqrt(<v^2>), the paper's
+  // v(t = 0) ~ 0.05 m/s (Fig. 3b). The elastic relaxation cannot reach it by itself: the
+  // s = 1.01 d lattice settles under gravity and the released potential energy heats the pile
+  // to 0.07-0.09 m/s whatever v0. 0 leaves the relaxed velocities as they are.
+  double v_rms_at_removal = 0.0;
   uint64_t seed = 1;
 };
 
@@ -53,5 +58,12 @@ struct Scene {
   // sqrt(d/g), the natural time unit (d / v0 without gravity).
   [[nodiscard]] double time_unit() const;
 };
+
+// Height of one lattice row in m: s sqrt(3)/2, or s when the box is too narrow for odd rows.
+[[nodiscard]] double lattice_row_height(const Scene& scene);
+// h0 = layers * row height (m), the initial pile height used by `_h0` lengths.
+[[nodiscard]] double initial_pile_height(const Scene& scene);
+// S0 = h0 / L, the aspect ratio of the continuum model (paper Eq. 7).
+[[nodiscard]] double initial_aspect_ratio(const Scene& scene);
 
 }  // namespace fallens

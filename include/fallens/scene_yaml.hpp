@@ -42,6 +42,7 @@
 //     t_relax: 0.05               # s, >= 0
 //     t_end: 0.1                  # s, > 0
 //     remove_piston: true
+//     v_rms_at_removal: 0         # m/s, >= 0; > 0 rescales all velocities at t = 0 to this rms
 //     seed: 1                     # unsigned 64-bit integer
 //   stability:
 //     t_c: 1e-6                   # s, >= 0; TC model duration, 0 = off
@@ -87,13 +88,6 @@ namespace fallens {
 // A scene file that parses back to an identical Scene: every value explicit, lengths in the
 // unit the Scene stores, wall maps as the segments of their flattened bands.
 [[nodiscard]] std::string scene_to_yaml(const Scene& scene);
-
-// Height of one lattice row in m: s sqrt(3)/2, or s when the box is too narrow for odd rows.
-[[nodiscard]] double lattice_row_height(const Scene& scene);
-// h0 = layers * row height (m), the initial pile height used by `_h0` lengths.
-[[nodiscard]] double initial_pile_height(const Scene& scene);
-// S0 = h0 / L, the aspect ratio of the continuum model (paper Eq. 7).
-[[nodiscard]] double initial_aspect_ratio(const Scene& scene);
 
 // The part of the walls a friction map may cover (container frame, m).
 struct WallSpan {

@@ -17,16 +17,19 @@ PileTop::PileTop(const TopSpec& spec, const CrackSpec& block_rule, double t_end)
 
 void PileTop::on_sample(const Snapshot& s, const SnapshotContext& c) {
   if (!std::binary_search(times_.begin(), times_.end(), s.time)) return;  // another's time
-  double top = -std::numeric_limits<double>::infinity(), sum = 0.0;
+  double top = -std::numeric_limits<double>::infinity(), sum = 0.0, sum_v = 0.0;
   for (const double y : s.y) {
     top = std::max(top, y + c.radius);
     sum += y;
   }
+  for (const double vy : s.vy) sum_v += vy;
   const std::vector<Block> blocks = find_blocks(s, c.radius, c.width, block_rule_);
   result_.t.push_back(s.time);
   result_.h_top.push_back(top);
   result_.h_bottom.push_back(pile_bottom(blocks));  // NaN without a block
-  result_.h_cm.push_back(s.y.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / static_cast<double>(s.y.size()));
+  const double n = static_cast<double>(s.y.size());
+  result_.h_cm.push_back(s.y.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / n);
+  result_.v_cm.push_back(s.y.empty() ? std::numeric_limits<double>::quiet_NaN() : sum_v / n);
 }
 
 }  // namespace fallens

@@ -34,7 +34,7 @@ expect() {
   'fallens: $msg'"
     if [ "$(wc -l <err.txt)" -gt 1 ]; then
       [ "$(wc -l <err.txt)" -eq 2 ] || fail "$*: more than two lines on stderr: $(cat err.txt)"
-      grep -qxE "Run 'fallens( [a-z]+)? --help' for the (options|usage)\." <<<"$(tail -n 1 err.txt)" \
+      grep -qxE "Run 'fallens( [a-z]+| ENSEMBLE\.yaml)? --help' for the (options|usage)\." <<<"$(tail -n 1 err.txt)" \
         || fail "$*: second stderr line is not the --help hint: $(tail -n 1 err.txt)"
     fi
   else
@@ -51,11 +51,11 @@ printf 'walls:\n  strips:\n    - {y_s_d: 500, width_d: 2, mu_w: 3}\n' > strip.ya
 printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {top: {}, energy: {}}\n' > small.yaml
 expect 2 "eps.yaml:2: contacts.eps: must be in [0, 1], got 1.2" -- "$FALLENS" run eps.yaml
 expect 2 "overlap.yaml:2: protocol.lattice_spacing_d: must be >= 1 (closer lattice sites would overlap), got 0.9" -- "$FALLENS" run overlap.yaml
-expect 2 "narrow.yaml:1: width_d: must be >= 1 (the container must hold a particle), got 0.5" -- "$FALLENS" run narrow.yaml
+expect 2 "narrow.yaml:1: width_d: must be > 1 (the container must be wider than a particle), got 0.5" -- "$FALLENS" run narrow.yaml
 expect 2 "unknown.yaml:2: contacts.epsilon: unknown key; allowed keys: eps, mu, beta0, eps_w, mu_w, beta0w" -- "$FALLENS" run unknown.yaml
 expect 2 "syntax.yaml:2: syntax: end of sequence flow not found" -- "$FALLENS" run syntax.yaml
 expect 2 "strip.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.85] d (free fall below the piston top to h0 + 10 d), got [499, 501) d" -- "$FALLENS" run strip.yaml
-expect 2 "missing.yaml:0: file: cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
+expect 2 "missing.yaml: cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
 expect 2 "cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" -- "$FALLENS" run small.yaml -o /nonexistent-dir/x.h5
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o small.h5 --seed 4
 printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {top: {}}\n' > no-energy.yaml
@@ -94,4 +94,24 @@ expect 2 "scene is required" -- "$FALLENS" run
 expect 2 "ensemble is required" -- "$FALLENS" plan
 expect 2 "unknown command 'rn' (commands: run, plan, merge, or an ensemble YAML file)" -- "$FALLENS" rn small.yaml
 expect 0 "Usage: fallens run" -- "$FALLENS" run --help
+# Output and argument mistakes that used to pass: HDF5 over the input YAML, an empty -o, a seed
+# beyond 64 bits, an ensemble given to run, run under mpirun, junk in --shard.
+expect 2 "-o small.yaml is the input file: choose another output file" -- "$FALLENS" run small.yaml -o small.yaml
+[ "$(head -n 1 small.yaml)" = "particles: {count: 60}" ] || fail "small.yaml was overwritten"
+expect 2 "-o: the output file name is empty" -- "$FALLENS" run small.yaml -o ""
+expect 2 "--seed: must be an integer in 0 .. 18446744073709551615, got 18446744073709551616" -- "$FALLENS" run small.yaml --seed 18446744073709551616
+expect 2 "--seed: must be >= 0, got -1" -- "$FALLENS" run small.yaml --seed -1
+printf 'scene_file: small.yaml\nseeds: {count: 2}\n' > ens.yaml
+expect 2 "ens.yaml is an ensemble file (it has scene_file): run it with 'mpirun -n N fallens ens.yaml'" -- "$FALLENS" run ens.yaml
+expect 2 "'fallens run' simulates one scene on one core, but mpirun started it 2 times: run it without mpirun, or put the scene in an ensemble file" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" run small.yaml
+set +e
+env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=1 "$FALLENS" run small.yaml >rank1.txt 2>&1
+got=$?
+set -e
+[ "$got" -eq 2 ] && [ ! -s rank1.txt ] || fail "rank 1 of 'mpirun fallens run': exit $got, said: $(cat rank1.txt)"
+expect 2 "--shard: expected I/N with integers I and N, got '1/2/3'" -- "$FALLENS" ens.yaml --shard 1/2/3
+expect 2 "--shard: expected I/N with integers I and N, got 'a/b'" -- "$FALLENS" ens.yaml --shard a/b
+expect 2 "--shard: need 0 <= I < N, got '2/2'" -- "$FALLENS" ens.yaml --shard 2/2
+expect 2 "-o ens.yaml is the input file: choose another output file" -- "$FALLENS" ens.yaml -o ens.yaml
+expect 2 "The following argument was not expected: --frob" -- "$FALLENS" ens.yaml --frob
 echo "ALL OK"

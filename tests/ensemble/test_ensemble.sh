@@ -67,7 +67,7 @@ h5dump -H killed.h5 >/dev/null || fail "resumed file unreadable"
 mpirun -n 2 "$FALLENS" longer.yaml -o whole.h5 >/dev/null 2>&1 || fail "uninterrupted run failed"
 compare killed.h5 whole.h5 24
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >again.out 2>&1 || fail "resume of a complete file failed"
-grep -qxF "fallens: killed.h5 is already complete (24 runs)" again.out || fail "a complete file was not recognised"
+grep -qxF "fallens: killed.h5 is already complete (24 of 24 planned runs)" again.out || fail "a complete file was not recognised"
 
 echo "== 3. a failing run is recorded, the rest finish"
 cat > failing.yaml <<YAML

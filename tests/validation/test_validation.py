@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""CI version of docs/validation.md: the paper's claims on a 12-run ensemble, with tolerances wide
-enough for 3 seeds and tight enough to fail if the physics breaks.
+"""CI version of docs/validation.md: the paper's claims on a 32-run ensemble, with tolerances wide
+enough for 8 seeds and tight enough to fail if the physics breaks.
 
     test_validation.py FALLENS ENSEMBLE.yaml WORKDIR
 """
@@ -46,13 +46,16 @@ def main():
         S0 = {p: float(np.mean([g.attrs["fall_S0"] for g in gs])) for p, gs in by.items()}
         check("frictionless walls fall at g", gam[0] > 0.99 and gam[2] > 0.99, "%.4f %.4f" % (gam[0], gam[2]))
         check("Gamma0 < 1 at S0 = 1", 0.85 < gam[1] < 0.97, "%.3f" % gam[1])
-        check("Gamma0 at S0 = 3.5 (paper's pile)", 0.60 < gam[3] < 0.80, "%.3f" % gam[3])
         check("Gamma0 drops with S0", gam[1] - gam[3] > 0.1, "%.3f -> %.3f" % (gam[1], gam[3]))
+        # Eq. 7, Gamma0 = exp(-S0 K mu_w) with one K mu_w for all aspect ratios: S0 = 1 predicts
+        # the paper's pile, Gamma0(3.5) = Gamma0(1)^(S0 ratio), within 0.03 (8 seeds: s.e. 0.01).
+        predicted = gam[1] ** (S0[3] / S0[1])
+        check("Gamma0 at S0 = 3.5 from S0 = 1 by Eq. 7", abs(gam[3] - predicted) < 0.03,
+              "%.3f measured, %.3f predicted" % (gam[3], predicted))
         k = [-math.log(gam[p]) / S0[p] for p in (1, 3)]
         check("K mu_w = -ln(Gamma0)/S0 (Eq. 7)", all(0.05 < x < 0.13 for x in k), "%.3f %.3f" % tuple(k))
-        # Not checked, since here they differ (docs/validation.md, claim 1: K mu_w = 0.082 over
-        # the full ensemble, rising with S0): the paper's K mu_w = 0.12, and one K mu_w for both
-        # aspect ratios within the standard errors. Printed so that a change shows.
+        # Not checked, since here it differs (docs/validation.md, claim 1): the paper's
+        # K mu_w = 0.12, measured in its experiments with other walls. Printed so a change shows.
         for p in (1, 3):
             kr = np.array([g.attrs["fall_K_mu_w"] for g in by[p]])
             fit_se = math.sqrt(sum(g.attrs["fall_K_mu_w_stderr"] ** 2 for g in by[p])) / len(kr)

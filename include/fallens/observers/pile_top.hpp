@@ -6,7 +6,7 @@
 // so raining particles below the pile do not count; NaN while there is no block.
 // h_cm(t) is the centre of mass of all particles: Newton's law for the whole pile,
 // M g Gamma = M g - F_frict (Eq. 4 summed over slices), holds for it exactly, whatever the
-// flyers above the pile and its dilation do to h_top.
+// flyers above the pile and its dilation do to h_top. v_cm(t) is its velocity, the mean vy.
 #include <vector>
 
 #include "fallens/measurement_spec.hpp"
