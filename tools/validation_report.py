@@ -78,6 +78,11 @@ def main():
     ap.add_argument("dir")
     ap.add_argument("--json")
     a = ap.parse_args()
+    missing = [n for n in ("duran1996-aspect-ratio.h5", "engraved-strip.h5", "wall-roughness.h5")
+               if not os.path.isfile(os.path.join(a.dir, n))]
+    if missing:
+        sys.exit("validation_report.py: %s lacks %s (run the recipe in docs/validation.md first)"
+                 % (a.dir, ", ".join(missing)))
     R = {}
     # 1. Gamma0 against S0 and K mu_w.
     with h5py.File(os.path.join(a.dir, "duran1996-aspect-ratio.h5"), "r") as f:

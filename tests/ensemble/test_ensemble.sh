@@ -136,6 +136,14 @@ mpirun -n 2 "$FALLENS" target.yaml --shard 1/2 -o ts1.h5 >/dev/null 2>&1 || fail
 grep -q "merged 2 shards into tm.h5 (3 of 6 runs)" tm.out || fail "target merge: $(cat tm.out)"
 compare tm.h5 t1.h5 3
 "$PY" -c "import h5py,sys; f=h5py.File('tm.h5','r'); sys.exit(0 if f.attrs['complete'] == 1 else 1)" || fail "merged target file not complete"
+# One shard of two is not the ensemble: the file is written but says so, and the exit is 3.
+set +e
+"$FALLENS" merge half.h5 ts0.h5 >half.out 2>&1
+got=$?
+set -e
+[ "$got" -eq 3 ] || fail "merge of one shard of two: exit $got, expected 3: $(cat half.out)"
+grep -qxF "fallens: half.h5 is incomplete: shards are missing runs (exit 3)" half.out || fail "incomplete merge message: $(cat half.out)"
+"$PY" -c "import h5py,sys; f=h5py.File('half.h5','r'); sys.exit(0 if f.attrs['complete'] == 0 else 1)" || fail "half merge not marked incomplete"
 
 echo "== 5. unwritable output"
 set +e
