@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "fallens/continuum_model.hpp"
@@ -111,7 +112,7 @@ TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
   EXPECT_EQ(r.fall.points, static_cast<int>(std::count_if(r.top.t.begin(), r.top.t.end(),
                                                           [&](double t) { return t <= t_fit_end; })));
   EXPECT_GT(r.fall.points, 3);
-  EXPECT_NEAR(r.fall.h0, r.top.h_top.front(), 0.0);
+  EXPECT_EQ(r.fall.h0, initial_pile_height(small_scene(true)));  // the lattice's height, not the flyers'
   EXPECT_NEAR(r.fall.S0, r.fall.h0 / (10.1 * 1.5e-3), 1e-12);
   ASSERT_GT(r.fall.gamma, 0.0);
   EXPECT_EQ(r.fall.K_mu_w, -std::log(r.fall.gamma) / r.fall.S0);  // Eq. 7
@@ -168,11 +169,13 @@ TEST(RunScene, ProgressReportsChangeNothing) {
 TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
   const Scene scene = small_scene(true);
   const RunResult plain = run_scene(scene);
-  int asked = 0;
+  int steps = 0;
+  bool stop = false;
   RunOptions options;
-  options.stop_requested = [&] { return ++asked == 60; };
+  options.progress = [&](const RunProgress&) { stop = ++steps == 60; };
+  options.stop_requested = [&] { return stop; };
   const RunResult stopped = run_scene(scene, options);
-  EXPECT_EQ(asked, 60);
+  EXPECT_EQ(steps, 60);
   EXPECT_EQ(stopped.status, "interrupted");
   EXPECT_EQ(stopped.message, "stopped on request at t = 0.014000 s");
   EXPECT_DOUBLE_EQ(stopped.end_time, -0.01 + 0.04 * 60 / 100);  // step 60 of 100 over [-0.01, 0.03]
@@ -181,6 +184,25 @@ TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
   ASSERT_LT(stopped.top.h_top.size(), plain.top.h_top.size());
   for (size_t k = 0; k < stopped.top.h_top.size(); ++k)
     EXPECT_EQ(std::memcmp(&stopped.top.h_top[k], &plain.top.h_top[k], sizeof(double)), 0) << "sample " << k;
+}
+
+// A long step (here the first 1% of a 10 s run on the piston, ~10^5 events) still stops at
+// once: the engine asks between events, once per watchdog block of max(10^4, 10 N) events.
+TEST(RunScene, StopRequestEndsALongStepBetweenEvents) {
+  Scene scene = small_scene(false);
+  scene.protocol.t_end = 10.0;
+  scene.protocol.remove_piston = false;
+  int asked = 0;
+  RunOptions options;
+  options.stop_requested = [&] { return ++asked == 3; };
+  const RunResult stopped = run_scene(scene, options);
+  EXPECT_EQ(asked, 3);  // the third block, inside the first step
+  EXPECT_EQ(stopped.status, "interrupted");
+  EXPECT_LT(stopped.end_time, -0.01 + 10.01 / 100);
+  EXPECT_EQ(stopped.pair_collisions + stopped.wall_collisions + stopped.piston_collisions +
+                stopped.stale_events + stopped.shell_crossings,
+            3 * 10000 - 1);  // every event popped but the 30000th, where it stopped
+  EXPECT_EQ(stopped.message, "stopped on request at t = " + std::to_string(stopped.end_time) + " s");
 }
 
 // Gamma is fitted to the centre of mass, which only the walls act on (pair impulses cancel, the
@@ -232,7 +254,11 @@ TEST(RunScene, FrictionalWallsHoldThePileBack) {
   EXPECT_EQ(walls.beyond_coulomb, 0);
   EXPECT_GT(walls.t.size(), 100u);
   EXPECT_GT(lift, 0.0);  // friction holds the pile up
-  const FallFit ref = fit_fall(r.top.t, h_cm, scene.gravity, r.fall.S0, r.fall.t_fit_end, InitialVelocity::fitted);
+  // Fitted as run_scene does: with the measured v_cm(0), h_cm(t) - v_cm(0) t = c - Gamma g t^2/2.
+  std::vector<double> h_less_v0_t;
+  for (size_t k = 0; k < h_cm.size(); ++k) h_less_v0_t.push_back(h_cm[k] - v0 * r.top.t[k]);
+  const FallFit ref = fit_fall(r.top.t, h_less_v0_t, scene.gravity, r.fall.S0, r.fall.t_fit_end, InitialVelocity::zero);
+  EXPECT_NEAR(r.top.v_cm.front(), v0, 1e-15);
   EXPECT_NEAR(r.fall.gamma, ref.gamma, 1e-12);  // measured 6e-15 apart
   EXPECT_LT(r.fall.gamma, 1.0);
   EXPECT_GT(r.fall.gamma, 0.0);
