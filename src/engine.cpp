@@ -394,7 +394,7 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
   b2.vx -= dvx;
   b2.vy -= dvy;
   if constexpr (Rough) {
-    const double dw = spin_change(nx, ny, dp, radius_, inertia_);
+    const double dw = spin_change(dp, radius_, inertia_);
     b1.w += dw;
     b2.w += dw;  // Eq. (1d): the same expression for the partner
   }
@@ -454,7 +454,7 @@ bool Engine::collide_boundary(int32_t i, int32_t kind, double t, StopReason& sto
   const Impulse dp = Rough ? collision_impulse(nx, ny, p, wall, c) : smooth_collision_impulse(nx, ny, p, wall, c.eps);
   b.vx += dp.px * inv_mass_;
   b.vy += dp.py * inv_mass_;
-  if constexpr (Rough) b.w += spin_change(nx, ny, dp, radius_, inertia_);
+  if constexpr (Rough) b.w += spin_change(dp, radius_, inertia_);
   if (!std::isfinite(b.vx + b.vy + b.w)) {
     std::ostringstream msg;
     msg << "non-finite velocity after a boundary collision of " << i << " at t = " << t << " s";

@@ -20,14 +20,14 @@ double energy(const ContactBody& b) {
 }
 
 // Applies Eq. (1) to both bodies.
-void apply(double nx, double ny, const Impulse& dp, ContactBody& b1, ContactBody& b2) {
+void apply(const Impulse& dp, ContactBody& b1, ContactBody& b2) {
   b1.vx += dp.px / b1.mass;
   b1.vy += dp.py / b1.mass;
-  b1.w += spin_change(nx, ny, dp, b1.radius, inertia(b1));
+  b1.w += spin_change(dp, b1.radius, inertia(b1));
   if (std::isfinite(b2.mass)) {
     b2.vx -= dp.px / b2.mass;
     b2.vy -= dp.py / b2.mass;
-    b2.w += spin_change(nx, ny, dp, b2.radius, inertia(b2));
+    b2.w += spin_change(dp, b2.radius, inertia(b2));
   }
 }
 
@@ -80,7 +80,7 @@ TEST(CollisionRule, HeadOnPairLeavesWithEpsTimesApproachSpeed) {
   // m_12 (1 + eps) |v_n| = 0.5 * 1.7 * 1.5.
   EXPECT_NEAR(dp.px, 0.5 * 1.7 * 1.5, 1e-15);
   EXPECT_EQ(dp.py, 0.0);
-  apply(1.0, 0.0, dp, b1, b2);
+  apply(dp, b1, b2);
   EXPECT_NEAR(b1.vx - b2.vx, 0.7 * 1.5, 1e-15);
   EXPECT_EQ(b1.w, 0.0);
   EXPECT_EQ(b2.w, 0.0);
@@ -94,7 +94,7 @@ TEST(CollisionRule, ObliquePairSticksWithHandComputedImpulse) {
   EXPECT_NEAR(dp.beta, 0.3, 1e-15);
   EXPECT_NEAR(dp.px, 0.75, 1e-15);                          // m_12 (1+eps) |v_n| = 0.5*1.5*1
   EXPECT_NEAR(dp.py, -2.0 / 7.0 * 0.5 * 1.3 * 0.2, 1e-15);  // -2/7 m_12 (1+beta) v_t
-  apply(1.0, 0.0, dp, b1, b2);
+  apply(dp, b1, b2);
   // Sticking: the tangential contact velocity is reversed and scaled by beta_0.
   EXPECT_NEAR(tangential_contact_velocity(1.0, 0.0, b1, b2), -0.3 * 0.2, 1e-15);
 }
@@ -122,7 +122,7 @@ TEST(CollisionRule, WallStickingAndSlidingWithInfiniteMass) {
   EXPECT_NEAR(slide.px, 1.5, 1e-15);
   EXPECT_NEAR(slide.py, -0.01 * 1.5, 1e-15);
   ContactBody after = b, wall = kWall;
-  apply(1.0, 0.0, stick, after, wall);
+  apply(stick, after, wall);
   EXPECT_NEAR(after.vx, 0.5, 1e-15);  // eps times the approach speed
   EXPECT_NEAR(tangential_contact_velocity(1.0, 0.0, after, kWall), -0.3 * 0.2, 1e-15);
 }
@@ -136,7 +136,7 @@ TEST(CollisionRule, HeadOnWallCollisionHasNoTangentialImpulse) {
   EXPECT_NEAR(dp.px, 3.2, 1e-15);
   EXPECT_NEAR(dp.normal, 3.2, 1e-15);
   EXPECT_EQ(dp.py, 0.0);
-  apply(1.0, 0.0, dp, b, wall);
+  apply(dp, b, wall);
   EXPECT_NEAR(b.vx, 0.6, 1e-15);  // eps times the approach speed
   EXPECT_EQ(b.vy, 0.0);
   EXPECT_EQ(b.w, 0.0);
@@ -167,7 +167,7 @@ TEST(CollisionRule, PairConservesAngularMomentumAndReversesTheContactVelocity) {
     const double vn0 = normal_contact_velocity(d.nx, d.ny, b1, b2);
     const double vt0 = tangential_contact_velocity(d.nx, d.ny, b1, b2);
     const Impulse dp = collision_impulse(d.nx, d.ny, b1, b2, d.c);
-    apply(d.nx, d.ny, dp, b1, b2);
+    apply(dp, b1, b2);
     const double l1 = angular_momentum(scale1);
     ASSERT_NEAR(l1, l0, 1e-13 * std::max(scale0, scale1)) << "collision " << k;
     const double v_scale = 1e-13 * (1.0 + std::fabs(vn0) + std::fabs(vt0));
@@ -188,7 +188,7 @@ TEST(CollisionRule, EnergyNeverRisesOverRandomCollisions) {
     ContactBody b1 = d.b1, b2 = d.b2;
     checked += normal_contact_velocity(d.nx, d.ny, b1, b2) < 0.0;  // the draw collides
     const double e0 = energy(b1) + (std::isfinite(b2.mass) ? energy(b2) : 0.0);
-    apply(d.nx, d.ny, collision_impulse(d.nx, d.ny, b1, b2, d.c), b1, b2);
+    apply(collision_impulse(d.nx, d.ny, b1, b2, d.c), b1, b2);
     const double e1 = energy(b1) + (std::isfinite(b2.mass) ? energy(b2) : 0.0);
     ASSERT_LE(e1, e0 * (1.0 + 1e-13)) << "collision " << k;
   }
@@ -216,11 +216,24 @@ TEST(CollisionRule, SmoothContactsLeaveSpinUntouched) {
       EXPECT_EQ(dp.beta, -1.0);
       EXPECT_NEAR(dp.px, k.px, 1e-15);
       EXPECT_NEAR(dp.py, k.py, 1e-15);
-      apply(k.nx, k.ny, dp, b1, b2);
+      apply(dp, b1, b2);
       EXPECT_EQ(b1.w, 3.0);
       EXPECT_EQ(b2.w, -1.0);
     }
   }
+  // Exactly untouched for any normal, not only where n_x p_y and n_y p_x happen to round alike
+  // (from the impulse's components, 1e-16 spins came out for a third of the normals).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int touched = 0;
+  for (int k = 0; k < 10000; ++k) {
+    const double angle = 3.2 * u(rng), nx = std::cos(angle), ny = std::sin(angle);
+    ContactBody b1{u(rng), u(rng), 5.0 * u(rng), 0.5, 1.0}, b2{u(rng), u(rng), 5.0 * u(rng), 0.5, 2.0};
+    const double w1 = b1.w, w2 = b2.w;
+    apply(collision_impulse(nx, ny, b1, b2, {0.9, 1.0, -1.0}), b1, b2);
+    touched += b1.w != w1 || b2.w != w2;
+  }
+  EXPECT_EQ(touched, 0);
 }
 
 TEST(CollisionRule, ZeroTangentialVelocityUsesBeta0WithoutDividing) {

@@ -16,6 +16,7 @@ struct Impulse {
   double px = 0.0, py = 0.0;  // Delta P on particle 1 (particle 2 receives -Delta P)
   double normal = 0.0;        // Delta P . n >= 0: the normal momentum transferred
   double beta = -1.0;         // the tangential restitution actually used
+  double tangential = 0.0;    // Delta P . t, t = z x n: exactly 0 for a smooth contact
 };
 
 // One side of a contact: velocity, spin, radius and mass. A wall is {0, 0, 0, 0, infinite}.
@@ -45,7 +46,7 @@ inline Impulse collision_impulse(double nx, double ny, const ContactBody& b1, co
     beta = std::min(c.beta0, -1.0 + c.mu * (1.0 + c.eps) * (1.0 + 1.0 / q) * std::fabs(vn) / std::fabs(vt));
   const double pn = -m12 * (1.0 + c.eps) * vn;
   const double pt = -(q / (1.0 + q)) * m12 * (1.0 + beta) * vt;
-  return {pn * nx + pt * tx, pn * ny + pt * ty, pn, beta};
+  return {pn * nx + pt * tx, pn * ny + pt * ty, pn, beta, pt};
 }
 
 // Normal restitution only (mu = 0 or beta_0 = -1): Eq. (2) without its tangential term, for
@@ -55,13 +56,15 @@ inline Impulse smooth_collision_impulse(double nx, double ny, const ContactBody&
   const double m12 = std::isinf(b2.mass) ? b1.mass : b1.mass * b2.mass / (b1.mass + b2.mass);
   const double vn = (b1.vx - b2.vx) * nx + (b1.vy - b2.vy) * ny;
   const double pn = -m12 * (1.0 + eps) * vn;
-  return {pn * nx, pn * ny, pn, -1.0};
+  return {pn * nx, pn * ny, pn, -1.0, 0.0};
 }
 
 // Eq. (1b)/(1d): the spin change of a body of radius a and moment of inertia I receiving the
-// impulse (the same expression holds for both partners, see the paper).
-inline double spin_change(double nx, double ny, const Impulse& dp, double radius, double inertia) {
-  return -(radius / inertia) * (nx * dp.py - ny * dp.px);
+// impulse (the same expression holds for both partners, see the paper). n x Delta P is the
+// tangential part alone, n x (p_n n + p_t t) = p_t, taken as such: from the components
+// (n_x p_y - n_y p_x) a smooth contact (p_t = 0) would leave round-off spins of 1e-16.
+inline double spin_change(const Impulse& dp, double radius, double inertia) {
+  return -(radius / inertia) * dp.tangential;
 }
 
 }  // namespace fallens

@@ -112,7 +112,7 @@ else
   fail "resubmitted finished job $again did not complete"
 fi
 # it must have recognised the file as complete (src/ensemble_runner.cpp) and left it untouched
-complete_msg="fallens: $W/single/out.h5 is already complete ($nruns runs)"
+complete_msg="fallens: $W/single/out.h5 is already complete ($nruns of $nruns planned runs)"
 if grep -qxF "$complete_msg" "$W/jobs/fallens-$again.out"; then
   pass "job $again: '$complete_msg'"
 else
