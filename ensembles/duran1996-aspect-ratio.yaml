@@ -8,5 +8,5 @@ aspect_ratio:
   values: [1, 2, 3.5, 5]
   at: fixed_width         # layers = round(S0 L / row height), row height = s sqrt(3)/2
 seeds: {count: 8, base: 1000}
-target_standard_error: {quantity: gamma, value: 0.005}  # the squat piles stop after 3-4 seeds; S0 = 3.5 and 5 take all 8
+target_standard_error: {quantity: gamma, value: 0.005}  # S0 = 1 and 2 stop after 3 seeds; S0 = 3.5 and 5 take all 8
 output: duran1996-aspect-ratio.h5
