@@ -348,14 +348,17 @@ class Master {
 
  private:
   // The runs the output holds if it is this ensemble's complete file (fewer than planned when
-  // target_standard_error left some out), else -1.
+  // target_standard_error left some out), else -1. --resume promises to continue, never to
+  // replace: an output that holds another ensemble is refused.
   int64_t runs_if_complete(const PlanInfo& info) {
     std::lock_guard lock(hdf5_mutex());
     if (!fs::exists(opt_.output) || !h5::is_valid_hdf5(opt_.output)) return -1;
     h5::File f = h5::File::open_read(opt_.output);
     const h5::Group root = f.root();
-    const bool complete = root.has_attr("complete") && root.attr_int("complete") == 1 && root.has("ensemble") &&
-                          root.open_group("ensemble").attr_string("fingerprint") == info.fingerprint;
+    if (!root.has("ensemble")) return -1;
+    if (root.open_group("ensemble").attr_string("fingerprint") != info.fingerprint)
+      throw std::runtime_error(opt_.output + " holds a different ensemble: --resume would replace it; remove it or choose another output");
+    const bool complete = root.has_attr("complete") && root.attr_int("complete") == 1;
     return complete ? static_cast<int64_t>(root.open_group("runs").children().size()) : -1;
   }
 

@@ -68,6 +68,16 @@ mpirun -n 2 "$FALLENS" longer.yaml -o whole.h5 >/dev/null 2>&1 || fail "uninterr
 compare killed.h5 whole.h5 24
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >again.out 2>&1 || fail "resume of a complete file failed"
 grep -qxF "fallens: killed.h5 is already complete (24 of 24 planned runs)" again.out || fail "a complete file was not recognised"
+# --resume continues, it never replaces: another ensemble's file is refused and left as it was.
+sum_before=$(sha256sum killed.h5)
+set +e
+mpirun -n 2 "$FALLENS" "$TINY" -o killed.h5 --resume >other.out 2>&1
+got=$?
+set -e
+[ "$got" -eq 2 ] || fail "--resume onto another ensemble's file: exit $got, expected 2: $(cat other.out)"
+grep -qxF "fallens: killed.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" other.out \
+  || fail "--resume onto another ensemble's file: $(cat other.out)"
+[ "$(sha256sum killed.h5)" = "$sum_before" ] || fail "--resume onto another ensemble's file changed it"
 
 echo "== 3. a failing run is recorded, the rest finish"
 cat > failing.yaml <<YAML
