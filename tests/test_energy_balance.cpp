@@ -9,19 +9,13 @@
 
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
+#include "small_pile.hpp"
 
 using namespace fallens;
 
 namespace {
 
-Scene small_pile() {
-  Scene s;
-  s.particles.count = 200;
-  s.width = 10.1 * s.particles.diameter;
-  s.protocol.t_relax = 0.005;
-  s.protocol.t_end = 0.02;
-  return s;
-}
+Scene small_pile() { return small_pile_scene(200, 0.005, 0.02); }
 
 EnergyResult measure(const Scene& scene) {
   Engine engine(scene, build_initial_state(scene));

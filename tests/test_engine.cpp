@@ -11,19 +11,13 @@
 #include <vector>
 
 #include "fallens/initial_state.hpp"
+#include "small_pile.hpp"
 
 using namespace fallens;
 
 namespace {
 
-Scene small_pile(int64_t n = 200, double width_d = 10.1) {
-  Scene s;
-  s.particles.count = n;
-  s.width = width_d * s.particles.diameter;
-  s.protocol.t_relax = 0.01;
-  s.protocol.t_end = 0.02;
-  return s;
-}
+Scene small_pile(int64_t n = 200, double width_d = 10.1) { return small_pile_scene(n, 0.01, 0.02, width_d); }
 
 ParticleArrays one_ball(double x, double y, double vx, double vy) {
   ParticleArrays p;

@@ -9,20 +9,13 @@
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/run.hpp"
+#include "small_pile.hpp"
 
 using namespace fallens;
 
 namespace {
 
-// About 32 rows of 10 and 9 in a box 10.1 d wide, on the piston until t = 0.
-Scene small_scene() {
-  Scene s;
-  s.particles.count = 300;
-  s.width = 10.1 * s.particles.diameter;
-  s.protocol.t_relax = 0.01;
-  s.protocol.t_end = 0.03;
-  return s;
-}
+Scene small_scene() { return small_pile_scene(300, 0.01, 0.03); }
 
 double rms_speed(const Snapshot& s) {
   double sum = 0.0;

@@ -12,6 +12,7 @@
 #include "fallens/continuum_model.hpp"
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
+#include "small_pile.hpp"
 
 using namespace fallens;
 
@@ -19,11 +20,7 @@ namespace {
 
 // About 32 rows of 10 and 9 in a box 10.1 d wide: S0 = h0/L close to 2.8.
 Scene small_scene(bool measure_all) {
-  Scene s;
-  s.particles.count = 300;
-  s.width = 10.1 * s.particles.diameter;
-  s.protocol.t_relax = 0.01;
-  s.protocol.t_end = 0.03;
+  Scene s = small_pile_scene(300, 0.01, 0.03);
   MeasurementSpec& m = s.measure;
   m.packing.enabled = m.pressure.enabled = m.top.enabled = m.cracks.enabled = measure_all;
   m.energy.enabled = m.snapshots.enabled = measure_all;

@@ -8,15 +8,12 @@
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/observers/pile_top.hpp"
+#include "small_pile.hpp"
 
 using namespace fallens;
 
 TEST(SnapshotRecorder, RecordsEveryParticleAtTheChosenTimes) {
-  Scene scene;
-  scene.particles.count = 150;
-  scene.width = 10.1 * scene.particles.diameter;
-  scene.protocol.t_relax = 0.005;
-  scene.protocol.t_end = 0.01;
+  const Scene scene = small_pile_scene(150, 0.005, 0.01);
   Engine engine(scene, build_initial_state(scene));
   SnapshotSpec spec;
   spec.enabled = true;
@@ -49,11 +46,7 @@ TEST(SnapshotRecorder, RecordsEveryParticleAtTheChosenTimes) {
 // a collision observer switches the engine to its observed path, yet the run is the same one bit
 // for bit, and so is every counter.
 TEST(SnapshotRecorder, WatchedRunIsThePlainRunBitForBit) {
-  Scene scene;
-  scene.particles.count = 300;
-  scene.width = 10.1 * scene.particles.diameter;
-  scene.protocol.t_relax = 0.01;
-  scene.protocol.t_end = 0.03;
+  const Scene scene = small_pile_scene(300, 0.01, 0.03);
   const ParticleArrays initial = build_initial_state(scene);
 
   Engine plain(scene, initial);

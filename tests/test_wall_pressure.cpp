@@ -8,6 +8,7 @@
 
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
+#include "small_pile.hpp"
 
 using namespace fallens;
 
@@ -125,11 +126,7 @@ TEST(WallPressure, SeriesLengthIsDurationOverDtAndOutOfFrameHitsOnlyInTheTotal) 
 // [0, t_end] (a hit at exactly t_end goes into the last interval). total_series is a force
 // (momentum / series_dt), the per-wall series a force per unit wall length (/ segment height).
 TEST(WallPressure, SeriesOfARealRunHoldTheWallImpulses) {
-  Scene scene;
-  scene.particles.count = 300;
-  scene.width = 10.1 * scene.particles.diameter;
-  scene.protocol.t_relax = 0.01;
-  scene.protocol.t_end = 0.03;
+  const Scene scene = small_pile_scene(300, 0.01, 0.03);
   PressureSpec spec;
   spec.enabled = true;
   spec.window = 0.01;
