@@ -113,7 +113,8 @@ void print_run_summary(const RunResult& r, const std::string& output) {
   std::printf("output          %s\n", output.c_str());
 }
 
-// Ctrl-C or SIGTERM during `fallens run`: the first ends the run at its next 1% step and the file
+// Ctrl-C or SIGTERM during `fallens run`: the first ends the run within a few ms (the engine asks
+// between events, once per watchdog block, besides the 1% steps) and the file
 // is still written (status "interrupted"); a second one ends the process at once.
 volatile std::sig_atomic_t g_run_signal = 0;
 extern "C" void on_run_signal(int sig) {

@@ -66,7 +66,7 @@ expect 0 "energy residual" -- "$FALLENS" run small.yaml -o again.h5 --seed 4 -q
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o other.h5 --seed 5 -q
 expect 0 "identical: 1 runs" -- "$PY" "$COMPARE" small.h5 again.h5
 expect 1 "run  /run@v_rms_t0  attribute " -- "$PY" "$COMPARE" small.h5 other.h5
-# Ctrl-C / SIGTERM: the run stops at its next 1 % step, still writes its file (status
+# Ctrl-C / SIGTERM: the run stops within a few ms, still writes its file (status
 # interrupted) and exits 130 / 143. An elastic gas on the piston for 5 s takes far longer than
 # the second the signal waits.
 printf 'contacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\nprotocol: {remove_piston: false, t_end: 5}\n' > long.yaml
