@@ -64,11 +64,16 @@ def main():
         n_rough = np.mean([len(cracks(g)) for g in by[3]])
         n_smooth = np.mean([len(cracks(g)) for g in by[2]])
         check("lowering mu_w reduces cracks", n_rough > n_smooth, "%.2f vs %.2f per run" % (n_rough, n_smooth))
-        firsts = [first_crack(g) for g in by[1] + by[3]]
-        firsts = [c for c in firsts if c]
-        below = sum(c["h"] < 0.5 for c in firsts) / max(len(firsts), 1)
-        check("first cracks in the lower half", len(firsts) >= 3 and below >= 0.6,
-              "%d runs with cracks, %.2f below h0/2" % (len(firsts), below))
+        # The paper's claim is about its piles, S0 ~ 3.5 (Fig. 3b) and 3.7 (Fig. 3a). In the
+        # squat S0 = 1 pile the first gaps open near its top (printed, not checked).
+        def first_below_half(p):
+            firsts = [c for c in (first_crack(g) for g in by[p]) if c]
+            return len(firsts), sum(c["h"] < 0.5 for c in firsts)
+        n3, below3 = first_below_half(3)
+        check("first cracks in the lower half at S0 = 3.5", n3 >= 5 and below3 >= 0.8 * n3,
+              "%d of %d runs with cracks" % (below3, n3))
+        n1, below1 = first_below_half(1)
+        print("info first cracks in the lower half at S0 = 1: %d of %d runs with cracks" % (below1, n1))
         # Paper: cracks below h0/2 are stable (grow), those above close. Observed fates only, of
         # cracks whose fate is known at t_end (closed, or stable = open and grown); cracks still
         # open but not grown are left out. The upper half holds; the lower half does not (docs/
