@@ -64,8 +64,13 @@ int main(int argc, char** argv) {
     }
   }
   Scene base = load_scene_file(scene_path);
+  // Only what the study reports, but the cracks with the scene's own block rule: the default
+  // bond gap (0.2 d) finds no crack in the paper's scene, so every first-crack height was NaN.
+  const CrackSpec cracks = base.measure.cracks;
   base.measure = MeasurementSpec{};
-  base.measure.top.enabled = base.measure.cracks.enabled = base.measure.energy.enabled = true;
+  base.measure.top.enabled = base.measure.energy.enabled = true;
+  base.measure.cracks = cracks;
+  base.measure.cracks.enabled = true;
   FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
   if (out) std::fprintf(out, "t_c,seed,status,wall_s,collisions,tc_fraction,energy_residual,gamma,first_crack\n");
   struct Row { double t_c; bool complete; Stat wall, events, tc, resid, gamma, crack; };

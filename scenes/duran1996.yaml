@@ -35,7 +35,7 @@ protocol:
 stability:
   t_c: 1e-9           # s, TC model against inelastic collapse (Luding and McNamara 1998); the
                       # t_c study (README, fallens-tc-study) finds Gamma_0 biased by +0.06 at
-                      # 1e-6 s and by +0.011 +- 0.007 (1.5 standard errors of TC off) at 1e-9 s
+                      # 1e-6 s and by +0.005 +- 0.009 (within the error of TC off) at 1e-9 s
 
 measure:
   packing:            # Fig. 4: packing fraction against height at the Fig. 3 snapshot times
