@@ -90,7 +90,8 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
   prefetch_ = n >= 20000;  // beyond the caches (a speed hint, no effect on results)
   block_start_time_ = now_;
   // Relaxation (paper II B 3): elastic and frictionless everywhere, on the piston.
-  if (now_ < 0.0) {
+  relaxing_ = now_ < 0.0;
+  if (relaxing_) {
     enter_phase(Phase{kElasticSmooth, &relax_wall_, &relax_wall_, kElasticSmooth, true, false, false, 0.0});
   } else {
     rescale_to_removal_speed();
@@ -199,7 +200,9 @@ void Engine::predict(int32_t i) {
 StopReason Engine::run_until(double t_target) {
   StopReason stop;
   while (true) {
-    const bool relaxing = now_ < 0.0;
+    // The phase, not the clock: a stop exactly at an event at t = 0 leaves now_ = 0 in the
+    // relaxation, and the next call must still make the switch.
+    const bool relaxing = relaxing_;
     double segment_end = t_target;
     if (relaxing) segment_end = std::min(segment_end, 0.0);
     if (next_sample_ < sample_times_.size())
@@ -224,6 +227,7 @@ StopReason Engine::run_until(double t_target) {
     if (removal) {
       // t = 0 (paper II B 3): the piston goes, dissipation and friction switch on.
       enter_phase(fall_phase());
+      relaxing_ = false;
     }
     if (now_ >= t_target) break;
   }

@@ -296,6 +296,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
         detail::read_text_file(e.base_file, "scene", source_name, r.line(*base), base->path);
     (void)detail::load_yaml(e.base_text, e.base_file);  // syntax errors name the scene file
     e.inline_scene = false;
+    plan.scene_file = e.base_file;
   } else {
     e.base_file = source_name;
   }

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -102,8 +103,12 @@ void write_checkpoint(const fs::path& dir, const RunImage& image) {
 }
 
 // Fingerprint of what an ensemble computes: checkpoints of another plan are never mixed in.
+// What the runs are, not only how the ensemble file reads: every run's scene (so an edited base
+// scene file is another ensemble) and the version (whose physics made the checkpoints).
 std::string plan_fingerprint(const EnsemblePlan& plan) {
-  return std::to_string(std::hash<std::string>{}(plan.yaml_text)) + ":" + std::to_string(plan.runs.size());
+  std::string what = std::string(FALLENS_VERSION) + "\n" + plan.yaml_text;
+  for (const PlannedRun& run : plan.runs) what += "\n---\n" + run.scene_yaml;
+  return std::to_string(std::hash<std::string>{}(what)) + ":" + std::to_string(plan.runs.size());
 }
 
 std::set<int64_t> existing_checkpoints(const fs::path& dir, const std::vector<int64_t>& wanted) {
@@ -279,9 +284,9 @@ class Master {
     h5::require_writable(opt_.output);  // before any run starts
     const std::vector<int64_t> wanted = shard_indices(static_cast<int64_t>(plan_.runs.size()), opt_.shard, opt_.shards);
     const PlanInfo info = plan_info(plan_, opt_);
-    if (const int64_t held = opt_.resume ? runs_if_complete(info) : -1; held >= 0) {
-      std::cout << "fallens: " << opt_.output << " is already complete (" << held << " of "
-                << plan_.runs.size() << " planned runs)\n";
+    if (const std::optional<int64_t> held = opt_.resume ? runs_if_complete(info) : std::nullopt) {
+      std::cout << "fallens: " << opt_.output << " is already complete (" << *held << " of "
+                << wanted.size() << " planned runs)\n";
       release_workers();
       return kExitOk;
     }
@@ -347,19 +352,25 @@ class Master {
 
 
  private:
-  // The runs the output holds if it is this ensemble's complete file (fewer than planned when
-  // target_standard_error left some out), else -1. --resume promises to continue, never to
-  // replace: an output that holds another ensemble is refused.
-  int64_t runs_if_complete(const PlanInfo& info) {
+  // The runs the output holds if it is this ensemble's (and shard's) complete file (fewer than
+  // planned when target_standard_error left some out), else nothing. --resume promises to
+  // continue, never to replace: an existing output that is anything else is refused.
+  std::optional<int64_t> runs_if_complete(const PlanInfo& info) {
     std::lock_guard lock(hdf5_mutex());
-    if (!fs::exists(opt_.output) || !h5::is_valid_hdf5(opt_.output)) return -1;
+    if (!fs::exists(opt_.output)) return std::nullopt;
+    const auto refuse = [&](const std::string& what) {
+      return std::runtime_error(opt_.output + " " + what + ": --resume would replace it; remove it or choose another output");
+    };
+    if (!h5::is_valid_hdf5(opt_.output)) throw refuse("is not an HDF5 file");
     h5::File f = h5::File::open_read(opt_.output);
     const h5::Group root = f.root();
-    if (!root.has("ensemble")) return -1;
-    if (root.open_group("ensemble").attr_string("fingerprint") != info.fingerprint)
-      throw std::runtime_error(opt_.output + " holds a different ensemble: --resume would replace it; remove it or choose another output");
-    const bool complete = root.has_attr("complete") && root.attr_int("complete") == 1;
-    return complete ? static_cast<int64_t>(root.open_group("runs").children().size()) : -1;
+    if (!root.has("ensemble")) throw refuse("is not a fallens ensemble file");
+    if (root.open_group("ensemble").attr_string("fingerprint") != info.fingerprint) throw refuse("holds a different ensemble");
+    const std::string shard = root.has_attr("shard") ? root.attr_string("shard") : "";
+    if (shard != info.shard)
+      throw refuse(shard.empty() ? "holds the whole ensemble, not shard " + info.shard : "holds shard " + shard);
+    if (!(root.has_attr("complete") && root.attr_int("complete") == 1)) return std::nullopt;
+    return static_cast<int64_t>(root.open_group("runs").children().size());
   }
 
   void prepare_checkpoints(const PlanInfo& info) {

@@ -1,5 +1,5 @@
 // fallens: the command line. Subcommands are thin: parse, validate, hand over, report.
-//   fallens run SCENE.yaml [-o FILE] [--seed N]      one scene, one H5MD file
+//   fallens run SCENE.yaml [-o FILE] [--seed N] [-q] one scene, one H5MD file
 //   fallens plan ENSEMBLE.yaml                       the expanded run table, nothing run
 //   [mpirun -n N] fallens ENSEMBLE.yaml [-o FILE] [--resume] [--shard I/N]
 //   fallens merge OUT.h5 SHARD.h5...                 shards of an array job into one file
@@ -48,17 +48,21 @@ constexpr const char* kOverview =
 
 std::string default_output(const std::string& input) { return fs::path(input).stem().string() + ".h5"; }
 
-// -o must name a file, and never the input: writing HDF5 over the YAML would lose it.
-void check_output(const CLI::Option* option, const std::string& output, const std::string& input) {
+// -o, when given, must name a file (an empty name would silently mean the default).
+void require_named_output(const CLI::Option* option, const std::string& output) {
   if (option->count() > 0 && output.empty()) throw std::invalid_argument("-o: the output file name is empty");
-  if (!output.empty() && fs::exists(output) && fs::exists(input) && fs::equivalent(output, input))
-    throw std::invalid_argument("-o " + output + " is the input file: choose another output file");
 }
 
-// A whole string of decimal digits into a non-negative int.
+// The output is never an input: writing HDF5 over a YAML file would lose it.
+bool same_file(const std::string& a, const std::string& b) {
+  return !a.empty() && !b.empty() && fs::exists(a) && fs::exists(b) && fs::equivalent(a, b);
+}
+
+// A whole string of decimal digits into a non-negative int (no sign, no blanks).
 bool parse_count(const std::string& text, int& value) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  return ec == std::errc() && end == text.data() + text.size() && value >= 0;
+  return ec == std::errc() && end == text.data() + text.size();
 }
 
 // Command-line mistakes are bad input like any other: "fallens: REASON" and exit code 2, as the
@@ -143,7 +147,6 @@ int cmd_run(int argc, char** argv) {
                                        ->type_name("N");
   app.add_flag("-q,--quiet", quiet, "no progress line");
   if (const int stop = parse_command_line(app, argc, argv, "fallens run"); stop >= 0) return stop;
-  check_output(output_option, output, scene_path);
   if (const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE"); ranks && std::atoi(ranks) > 1) {
     const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
     if (rank && std::atoi(rank) != 0) return kExitUsage;  // rank 0 says why
@@ -151,11 +154,14 @@ int cmd_run(int argc, char** argv) {
                                 ranks + " times: run it without mpirun, or put the scene in an ensemble file");
   }
   if (is_ensemble_file(scene_path))
-    throw std::invalid_argument(scene_path + " is an ensemble file (it has scene_file): run it with "
+    throw std::invalid_argument(scene_path + " is an ensemble file (it names a base scene): run it with "
                                 "'mpirun -n N fallens " + scene_path + "'");
+  require_named_output(output_option, output);
+  if (output.empty()) output = default_output(scene_path);
+  if (same_file(output, scene_path))
+    throw std::invalid_argument("output " + output + " is the input file: choose another with -o");
   Scene scene = load_scene_file(scene_path);
   if (seed_option->count() > 0) scene.protocol.seed = seed;
-  if (output.empty()) output = default_output(scene_path);
   h5::require_writable(output);  // fail now, not after the run
   RunOptions options;
   if (!quiet && isatty(STDERR_FILENO)) {
@@ -195,7 +201,7 @@ int cmd_merge(int argc, char** argv) {
   app.add_option("shards", shards, "shard files (fallens ENSEMBLE --shard I/N)")->required()->check(CLI::ExistingFile);
   if (const int stop = parse_command_line(app, argc, argv, "fallens merge"); stop >= 0) return stop;
   for (const std::string& shard : shards)
-    if (fs::exists(output) && fs::equivalent(output, shard))
+    if (same_file(output, shard))
       throw std::invalid_argument("output " + output + " is also a shard: choose another output file");
   return merge_shards(output, shards);
 }
@@ -217,7 +223,7 @@ int cmd_ensemble(int argc, char** argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   int code = kExitOk;
   try {
-    check_output(output_option, output, path);
+    require_named_output(output_option, output);
     if (!shard.empty()) {
       const auto slash = shard.find('/');
       if (slash == std::string::npos || !parse_count(shard.substr(0, slash), opt.shard) ||
@@ -228,8 +234,10 @@ int cmd_ensemble(int argc, char** argv) {
     }
     const EnsemblePlan plan = load_ensemble_file(path);
     opt.output = !output.empty() ? output : !plan.output.empty() ? plan.output : default_output(path);
-    if (fs::exists(opt.output) && fs::equivalent(opt.output, path))
-      throw std::invalid_argument("output " + opt.output + " is the ensemble file itself: choose another output file");
+    if (same_file(opt.output, path))
+      throw std::invalid_argument("output " + opt.output + " is the input file: choose another with -o");
+    if (same_file(opt.output, plan.scene_file))
+      throw std::invalid_argument("output " + opt.output + " is the ensemble's scene file: choose another with -o");
     opt.progress_tty = isatty(STDERR_FILENO);
     code = run_ensemble(plan, opt, MPI_COMM_WORLD);
   } catch (const std::exception& e) {  // bad input: every rank knows, rank 0 says it

@@ -319,6 +319,7 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
   m.packing.times = m.snapshots.times = fifths(p.t_end, 0);
   m.pressure.profile_times = fifths(p.t_end, 1);
   m.pressure.window = p.t_end / 10.0;
+  m.pressure.series_dt = std::min(m.pressure.series_dt, p.t_end / 10.0);  // >= 10 samples
   if (item.value.IsScalar()) {
     if (item.value.Scalar() != "all")
       r.fail(item, "must be 'all' or a mapping of measurements, got " + detail::describe(item.value));
@@ -337,13 +338,17 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     m.pressure.enabled = true;
     m.pressure.segment_layers = g.number("segment_layers", m.pressure.segment_layers, Range::kPositive);
     m.pressure.window = g.number("window", m.pressure.window, Range::kPositive);
-    // Longer than the fall, a window would divide its impulse by time that was never simulated,
-    // and a series step longer than it would leave the series empty.
-    if (const Item* w = g.get("window"))
-      r.require(*w, m.pressure.window <= p.t_end, "must be <= t_end = " + detail::format_number(p.t_end) + " s");
     m.pressure.profile_times = read_times(r, g, "profile_times", m.pressure.profile_times, p);
+    // A window reaching before -t_relax would divide its impulse by time never simulated.
+    const Item* w = g.get("window");
+    const Item& window_item = w ? *w : (g.get("profile_times") ? *g.get("profile_times") : *i);
+    for (const double t : m.pressure.profile_times)
+      if (t - m.pressure.window < -p.t_relax - 1e-12 * m.pressure.window)
+        r.fail(window_item, "the window of " + detail::format_number(m.pressure.window) + " s ending at profile time " +
+                                detail::format_number(t) + " s starts before -t_relax = " +
+                                detail::format_number(0.0 - p.t_relax) + " s");
     m.pressure.series_dt = g.number("series_dt", m.pressure.series_dt, Range::kPositive);
-    if (const Item* dt = g.get("series_dt"))
+    if (const Item* dt = g.get("series_dt"))  // a step longer than the fall leaves the series empty
       r.require(*dt, m.pressure.series_dt <= p.t_end, "must be <= t_end = " + detail::format_number(p.t_end) + " s");
   }
   if (const Item* i = f.get("top")) {
@@ -400,6 +405,9 @@ Scene read_geometry(const Reader& r, const Fields& top) {
   p.t_end = protocol.number("t_end", p.t_end, Range::kPositive);
   p.remove_piston = protocol.boolean("remove_piston", p.remove_piston);
   p.v_rms_at_removal = protocol.number("v_rms_at_removal", p.v_rms_at_removal, Range::kNonNegative);
+  if (const Item* v = protocol.get("v_rms_at_removal"))  // one factor cannot set a pile at rest moving
+    if (p.v_rms_at_removal > 0.0 && p.v0 == 0.0 && (p.t_relax == 0.0 || s.gravity == 0.0))
+      r.fail(*v, "needs a pile that moves at t = 0: v0 > 0, or a relaxation (t_relax > 0) under gravity");
   if (const Item* i = protocol.get("seed")) p.seed = r.unsigned_integer(*i);
 
   const std::string count_keys[] = {"count", "layers"};

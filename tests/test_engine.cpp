@@ -180,6 +180,24 @@ TEST(Engine, SmoothSurfaceWithFrictionNeverSpins) {
   for (double w : e.snapshot().w) ASSERT_EQ(w, 0.0);
 }
 
+// The rough path with no rough contact reached: a rough band far above the pile switches spins
+// on, yet pair contacts with mu > 0 and beta_0 = -1, at every angle, leave every spin exactly 0
+// (the spin change is -(a/I) p_t with p_t = 0, not a difference of rounded products).
+TEST(Engine, SmoothContactsInTheRoughPathLeaveSpinsExactlyZero) {
+  Scene s = small_pile(300);
+  s.pair = {0.9, 0.5, -1.0};
+  const double d = s.particles.diameter;
+  for (WallFrictionMap* wall : {&s.left_wall, &s.right_wall}) {
+    *wall = WallFrictionMap({0.9, 0.0, -1.0});
+    wall->add_band({40.0 * d, 42.0 * d, {0.9, 1.0, 0.2}});  // the pile's top is at ~28 d
+  }
+  Engine e(s, build_initial_state(s));
+  ASSERT_TRUE(e.run().ok());
+  EXPECT_TRUE(e.spins_active());
+  EXPECT_GT(e.counters().pair_collisions, 10000);
+  for (double w : e.snapshot().w) ASSERT_EQ(w, 0.0);
+}
+
 TEST(Engine, DissipationNeverCreatesEnergy) {
   Scene s = small_pile(300);
   Engine e(s, build_initial_state(s));
@@ -668,7 +686,7 @@ TEST(Engine, HeadOnPairCollisionMatchesTheClosedForm) {
   EXPECT_EQ(e.counters().pair_collisions, 1);
   const CollisionRecord& r = rec.records[0];
   EXPECT_NEAR(r.time, ((x2 - x1) - d) / (v1 - v2), 1e-15 * r.time);
-  EXPECT_EQ(r.nx, -1.0);
+  EXPECT_NEAR(r.nx, -1.0, 1e-15);  // rx / |rx|, computed as rx * (1 / |rx|)
   EXPECT_EQ(r.ny, 0.0);
   const Snapshot snap = e.snapshot();
   // Along the line of centres: relative velocity -eps times what it was, momentum kept.

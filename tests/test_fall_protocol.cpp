@@ -80,8 +80,6 @@ TEST(FallProtocol, WithoutRelaxationTheInitialVelocitiesAreRescaled) {
 
 TEST(FallProtocol, ZeroLeavesTheRelaxedVelocities) {
   const Scene s = small_scene();  // v_rms_at_removal = 0 by default
-  Scene other = s;
-  other.protocol.v_rms_at_removal = 0.0;
   AtRemoval a;
   Engine e(s, build_initial_state(s));
   e.add_observer(a);

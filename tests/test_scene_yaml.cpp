@@ -197,6 +197,10 @@ TEST(SceneYaml, MeasureAllEnablesEverythingWithTimesScaledToTheRun) {
   EXPECT_EQ(paper.snapshots.times, SnapshotSpec{}.times);
   EXPECT_EQ(paper.pressure.profile_times, PressureSpec{}.profile_times);
   EXPECT_EQ(paper.pressure.window, PressureSpec{}.window);
+  EXPECT_EQ(paper.pressure.series_dt, PressureSpec{}.series_dt);
+  // A fall shorter than 1 ms still gets a series of 10 samples, not an empty one.
+  const MeasurementSpec short_fall = parse_scene_text("protocol: {t_end: 1e-5}\nmeasure: {pressure: {}}", "m.yaml").measure;
+  EXPECT_DOUBLE_EQ(short_fall.pressure.series_dt, 1e-6);
 }
 
 TEST(SceneYaml, PresentMeasurementIsOnAbsentIsOff) {
@@ -391,8 +395,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"WidthBeyondTheGrid", "width_d: 1e9\n",
                  "bad.yaml:1: width_d: must be <= 1e+07 (the cell grid takes about 8 bytes per d of width), "
                  "got 1e9"},
-        BadInput{"PressureWindowLongerThanTheFall", "protocol: {t_end: 0.01}\nmeasure: {pressure: {window: 1}}\n",
-                 "bad.yaml:2: measure.pressure.window: must be <= t_end = 0.01 s, got 1"},
+        BadInput{"PressureWindowBeforeTheRelaxation", "protocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {pressure: {window: 1}}\n",
+                 "bad.yaml:2: measure.pressure.window: the window of 1 s ending at profile time 0.002 s starts "
+                 "before -t_relax = -0.005 s"},
+        BadInput{"PressureProfileTimeBeforeItsWindow",
+                 "protocol: {t_relax: 0, t_end: 0.03}\nmeasure: {pressure: {profile_times: [0.005], window: 0.025}}\n",
+                 "bad.yaml:2: measure.pressure.window: the window of 0.025 s ending at profile time 0.005 s starts "
+                 "before -t_relax = 0 s"},
         BadInput{"PressureSeriesStepLongerThanTheFall", "protocol: {t_end: 0.01}\nmeasure: {pressure: {series_dt: 1}}\n",
                  "bad.yaml:2: measure.pressure.series_dt: must be <= t_end = 0.01 s, got 1"},
         BadInput{"WidthTwice", "width: 0.03\nwidth_d: 20\n", "bad.yaml:2: width_d: give only one of width, width_d"},
@@ -409,6 +418,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ZeroDuration", "protocol: {t_end: 0}\n", "bad.yaml:1: protocol.t_end: must be > 0, got 0"},
         BadInput{"NegativeRelaxation", "protocol: {t_relax: -0.01}\n",
                  "bad.yaml:1: protocol.t_relax: must be >= 0, got -0.01"},
+        BadInput{"RemovalSpeedForAPileAtRest", "protocol: {v0: 0, t_relax: 0, v_rms_at_removal: 0.05}\n",
+                 "bad.yaml:1: protocol.v_rms_at_removal: needs a pile that moves at t = 0: v0 > 0, or a "
+                 "relaxation (t_relax > 0) under gravity"},
         BadInput{"NegativeRemovalSpeed", "protocol: {v_rms_at_removal: -0.05}\n",
                  "bad.yaml:1: protocol.v_rms_at_removal: must be >= 0, got -0.05"},
         BadInput{"NegativeTc", "stability: {t_c: -1e-6}\n", "bad.yaml:1: stability.t_c: must be >= 0, got -1e-6"},

@@ -103,7 +103,8 @@ def binomial_z(k, n):
 
 def z_diff(a, b):
     """(mean, se, n) a over b in combined standard errors."""
-    return (a[0] - b[0]) / math.hypot(a[1], b[1])
+    se = math.hypot(a[1], b[1])
+    return (a[0] - b[0]) / se if se > 0 else math.nan
 
 
 def crack_shape(groups):
@@ -121,7 +122,7 @@ def crack_shape(groups):
     return dict(cracks=len(mean_w), open_at_end=still_open, closed=len(life),
                 width_median_d=float(np.median(mean_w)),
                 width_10_90_d=[float(x) for x in np.percentile(mean_w, [10, 90])],
-                largest_sample_d=max(largest),
+                largest_sample_d=max(largest, default=math.nan),
                 cracks_with_sample_over_1d=sum(x > 1 for x in largest),
                 lifetime_median_ms=float(np.median(life)),
                 lifetime_quartiles_ms=[float(x) for x in np.percentile(life, [25, 75])],
@@ -237,6 +238,8 @@ def claim_roughness(f):
             pooled += n
         elif labels(f)[p].startswith("contacts.mu_w=1.0"):
             uniform = rows[-1]["cracks_per_run"]
+    if uniform is None:  # the shipped ensemble has a uniform mu_w = 1.0 point; another may not
+        uniform = (math.nan, math.nan, 0)
     for r in rows:
         if "random" in r["label"]:
             r["rise_se"] = z_diff(r["cracks_per_run"], uniform)
@@ -361,7 +364,7 @@ def report(d):
             f.close()
     if os.path.isfile(os.path.join(d, "paper.h5")):
         R["paper"] = paper_run(os.path.join(d, "paper.h5"))
-    seeds = sorted(glob.glob(os.path.join(d, "seed*.h5")), key=lambda p: int(re.sub(r"\D", "", os.path.basename(p))))
+    seeds = sorted(glob.glob(os.path.join(d, "seed[0-9]*.h5")), key=lambda p: int(re.sub(r"\D", "", os.path.basename(p))))
     if seeds:
         R["seeds"] = seed_runs(seeds)
     if os.path.isfile(os.path.join(d, "norescale.h5")):

@@ -1,6 +1,7 @@
 #pragma once
 // The exact event-driven engine: particles fly on parabolas between instantaneous collisions
 // (paper II B 2). It knows scenes, observers and nothing of YAML, MPI or HDF5.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -65,10 +66,14 @@ class Engine {
 
   // Observers must outlive the engine's run calls; add them before running.
   void add_observer(Observer& observer);
-  // Asked once per watchdog block (at least 10^4 events, a few ms): true ends the run there
-  // with status kInterrupted, between two events. Lets a caller stop a run whose simulated
-  // time crawls, which no stop between run_until calls would reach.
-  void set_stop_check(std::function<bool()> check) { stop_check_ = std::move(check); }
+  // Asked once per watchdog block, which it shortens to at most kStopCheckEvents (a few ms):
+  // true ends the run there with status kInterrupted, between two events. Lets a caller stop a
+  // run whose simulated time crawls, which no stop between run_until calls would reach.
+  static constexpr int64_t kStopCheckEvents = 1 << 14;
+  void set_stop_check(std::function<bool()> check) {
+    stop_check_ = std::move(check);
+    block_size_ = std::min(block_size_, kStopCheckEvents);
+  }
 
   // Runs the protocol to t_end: relaxation on the piston, then the fall.
   StopReason run() { return run_until(scene_.protocol.t_end); }
@@ -172,6 +177,7 @@ class Engine {
   double now_ = 0.0;
   // Watchdog block: events since block_start_time_.
   int64_t block_events_ = 0, block_size_ = 0;
+  bool relaxing_ = false;  // before t = 0: on the piston, elastic and smooth
   double block_start_time_ = 0.0;
   bool prefetch_ = false;  // large systems: prefetch the coming events' data
   uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched

@@ -68,6 +68,7 @@ struct StandardErrorTarget {
 struct EnsemblePlan {
   std::string name;
   std::string source;  // the ensemble file (or source name)
+  std::string scene_file;  // the base scene's file as resolved, "" for an inline scene
   std::vector<PlannedRun> runs;
   int64_t points = 0;
   int64_t seeds_per_point = 0;

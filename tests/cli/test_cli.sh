@@ -96,13 +96,13 @@ expect 2 "unknown command 'rn' (commands: run, plan, merge, or an ensemble YAML 
 expect 0 "Usage: fallens run" -- "$FALLENS" run --help
 # Output and argument mistakes that used to pass: HDF5 over the input YAML, an empty -o, a seed
 # beyond 64 bits, an ensemble given to run, run under mpirun, junk in --shard.
-expect 2 "-o small.yaml is the input file: choose another output file" -- "$FALLENS" run small.yaml -o small.yaml
+expect 2 "output small.yaml is the input file: choose another with -o" -- "$FALLENS" run small.yaml -o small.yaml
 [ "$(head -n 1 small.yaml)" = "particles: {count: 60}" ] || fail "small.yaml was overwritten"
 expect 2 "-o: the output file name is empty" -- "$FALLENS" run small.yaml -o ""
 expect 2 "--seed: must be an integer in 0 .. 18446744073709551615, got 18446744073709551616" -- "$FALLENS" run small.yaml --seed 18446744073709551616
 expect 2 "--seed: must be >= 0, got -1" -- "$FALLENS" run small.yaml --seed -1
 printf 'scene_file: small.yaml\nseeds: {count: 2}\n' > ens.yaml
-expect 2 "ens.yaml is an ensemble file (it has scene_file): run it with 'mpirun -n N fallens ens.yaml'" -- "$FALLENS" run ens.yaml
+expect 2 "ens.yaml is an ensemble file (it names a base scene): run it with 'mpirun -n N fallens ens.yaml'" -- "$FALLENS" run ens.yaml
 expect 2 "'fallens run' simulates one scene on one core, but mpirun started it 2 times: run it without mpirun, or put the scene in an ensemble file" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" run small.yaml
 set +e
 env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=1 "$FALLENS" run small.yaml >rank1.txt 2>&1
@@ -112,6 +112,23 @@ set -e
 expect 2 "--shard: expected I/N with integers I and N, got '1/2/3'" -- "$FALLENS" ens.yaml --shard 1/2/3
 expect 2 "--shard: expected I/N with integers I and N, got 'a/b'" -- "$FALLENS" ens.yaml --shard a/b
 expect 2 "--shard: need 0 <= I < N, got '2/2'" -- "$FALLENS" ens.yaml --shard 2/2
-expect 2 "-o ens.yaml is the input file: choose another output file" -- "$FALLENS" ens.yaml -o ens.yaml
+expect 2 "output ens.yaml is the input file: choose another with -o" -- "$FALLENS" ens.yaml -o ens.yaml
+expect 2 "output small.yaml is the ensemble's scene file: choose another with -o" -- "$FALLENS" ens.yaml -o small.yaml
+[ "$(head -n 1 small.yaml)" = "particles: {count: 60}" ] || fail "small.yaml was overwritten by the ensemble"
+cp small.yaml scene.h5
+expect 2 "output scene.h5 is the input file: choose another with -o" -- "$FALLENS" run scene.h5
+expect 2 "small.h5 is not a fallens ensemble file: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o small.h5 --resume
+h5dump -a /run/status small.h5 >/dev/null || fail "--resume onto a run file changed it"
+expect 2 "--shard: expected I/N with integers I and N, got '-0/2'" -- "$FALLENS" ens.yaml --shard -0/2
+# --resume continues this ensemble's file only: not another shard's, not one whose base scene
+# file was edited since (the fingerprint covers every run's scene).
+expect 0 "wrote sh.h5 (1 of 1 runs)" -- "$FALLENS" ens.yaml --shard 0/2 -o sh.h5
+expect 2 "sh.h5 holds shard 0/2: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml --shard 1/2 -o sh.h5 --resume
+expect 2 "sh.h5 holds shard 0/2: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o sh.h5 --resume
+expect 0 "wrote e.h5 (2 of 2 runs)" -- "$FALLENS" ens.yaml -o e.h5
+expect 0 "e.h5 is already complete (2 of 2 planned runs)" -- "$FALLENS" ens.yaml -o e.h5 --resume
+sed -i 's/count: 60/count: 61/' small.yaml
+expect 2 "e.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o e.h5 --resume
+sed -i 's/count: 61/count: 60/' small.yaml
 expect 2 "The following argument was not expected: --frob" -- "$FALLENS" ens.yaml --frob
 echo "ALL OK"
