@@ -72,7 +72,8 @@ struct Measurements {
     if (m.pressure.enabled)
       engine.add_observer(pressure.emplace(m.pressure, wall_segments(scene, m.pressure.segment_layers), t_end));
     if (m.top.enabled) engine.add_observer(top.emplace(m.top, m.cracks, t_end));
-    if (m.cracks.enabled) engine.add_observer(cracks.emplace(m.cracks, t_end, scene.gravity));
+    if (m.cracks.enabled)
+      engine.add_observer(cracks.emplace(m.cracks, t_end, scene.gravity, initial_pile_height(scene)));
     if (m.energy.enabled) engine.add_observer(energy.emplace(m.energy, t_end, engine.counters()));
     if (m.snapshots.enabled) engine.add_observer(snapshots.emplace(m.snapshots));
   }

@@ -12,6 +12,9 @@ using namespace fallens;
 
 namespace {
 
+// The h0 crack heights are given relative to (the run layer passes the lattice's height).
+constexpr double kPileHeight = 0.03;
+
 // Twenty lattice rows at rest in a box 10.1 d wide (190 particles); the upper ten rows are
 // lifted so that `gap` separates the lower block's highest disk top from the upper block's
 // lowest disk bottom (gap <= 0: the plain, compact lattice).
@@ -203,18 +206,17 @@ TEST(CrackInterface, InvertedVAtThirtyDegreesToTheWalls) {
 TEST(BlocksAndCracks, OneCrackAtTheGapHeight) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter;
-  BlocksAndCracks obs(every_millisecond(), 0.0, p.scene.gravity);
+  BlocksAndCracks obs(every_millisecond(), 0.0, p.scene.gravity, kPileHeight);
   const Snapshot s = p.at(0.0, 3.0 * d);
   obs.on_sample(s, p.context());
   const std::vector<Crack> cracks = obs.cracks();
   ASSERT_EQ(cracks.size(), 1u);
   const double bottom = p.y0 - p.scene.radius();
-  const double top = *std::max_element(s.y.begin(), s.y.end()) + p.scene.radius();
   const double height = p.y0 + 9.5 * p.row_height + 0.5 * p.lift(3.0 * d) - bottom;  // mid-gap
   EXPECT_EQ(cracks[0].t_open, 0.0);
   EXPECT_NEAR(cracks[0].height, height, 1e-12);
-  EXPECT_NEAR(obs.initial_height(), top - bottom, 1e-15);
-  EXPECT_NEAR(cracks[0].relative_height, height / (top - bottom), 1e-12);
+  EXPECT_EQ(obs.initial_height(), kPileHeight);
+  EXPECT_NEAR(cracks[0].relative_height, height / kPileHeight, 1e-12);
   ASSERT_EQ(cracks[0].width.size(), 1u);
   EXPECT_NEAR(cracks[0].width[0], p.width(3.0 * d), 1e-12);
   EXPECT_LT(cracks[0].t_close, 0.0);
@@ -222,7 +224,7 @@ TEST(BlocksAndCracks, OneCrackAtTheGapHeight) {
 
 TEST(BlocksAndCracks, InvertedVCrackHeightAndWidth) {
   const InvertedV v;
-  BlocksAndCracks obs(every_millisecond(), 0.0, 9.81);
+  BlocksAndCracks obs(every_millisecond(), 0.0, 9.81, kPileHeight);
   obs.on_sample(v.at(0.0, 2), v.context());
   const std::vector<Crack> cracks = obs.cracks();
   ASSERT_EQ(cracks.size(), 1u);
@@ -233,11 +235,11 @@ TEST(BlocksAndCracks, InvertedVCrackHeightAndWidth) {
 
 TEST(BlocksAndCracks, NoGapNoCrack) {
   const TwoBlocks p;
-  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity);
+  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity, kPileHeight);
   for (const double t : obs.sample_times()) obs.on_sample(p.at(t, 0.0), p.context());
   EXPECT_TRUE(obs.cracks().empty());
   const InvertedV v;
-  BlocksAndCracks compact(every_millisecond(), 0.002, 9.81);
+  BlocksAndCracks compact(every_millisecond(), 0.002, 9.81, kPileHeight);
   for (const double t : compact.sample_times()) compact.on_sample(v.at(t, 0), v.context());
   EXPECT_TRUE(compact.cracks().empty());
 }
@@ -245,7 +247,7 @@ TEST(BlocksAndCracks, NoGapNoCrack) {
 TEST(BlocksAndCracks, WideningCrackIsStable) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter;
-  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity);
+  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity, kPileHeight);
   ASSERT_EQ(obs.sample_times().size(), 3u);
   const double gaps[] = {3.0 * d, 4.0 * d, 7.0 * d};
   for (size_t k = 0; k < 3; ++k) obs.on_sample(p.at(obs.sample_times()[k], gaps[k]), p.context());
@@ -259,7 +261,7 @@ TEST(BlocksAndCracks, WideningCrackIsStable) {
 
 TEST(BlocksAndCracks, WideningInvertedVIsStable) {
   const InvertedV v;
-  BlocksAndCracks obs(every_millisecond(), 0.002, 9.81);
+  BlocksAndCracks obs(every_millisecond(), 0.002, 9.81, kPileHeight);
   const int ks[] = {1, 3, 5};  // widths ~0.54, 1.67, 2.82 d
   for (size_t k = 0; k < 3; ++k) obs.on_sample(v.at(obs.sample_times()[k], ks[k]), v.context());
   const std::vector<Crack> cracks = obs.cracks();
@@ -272,7 +274,7 @@ TEST(BlocksAndCracks, WideningInvertedVIsStable) {
 
 TEST(BlocksAndCracks, ClosingInvertedVHasItsCloseTimeAndIsNotStable) {
   const InvertedV v;
-  BlocksAndCracks obs(every_millisecond(), 0.002, 9.81);
+  BlocksAndCracks obs(every_millisecond(), 0.002, 9.81, kPileHeight);
   const int ks[] = {3, 1, 0};
   for (size_t k = 0; k < 3; ++k) obs.on_sample(v.at(obs.sample_times()[k], ks[k]), v.context());
   const std::vector<Crack> cracks = obs.cracks();
@@ -286,7 +288,7 @@ TEST(BlocksAndCracks, ClosingInvertedVHasItsCloseTimeAndIsNotStable) {
 TEST(BlocksAndCracks, ClosingCrackHasItsCloseTimeAndIsNotStable) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter;
-  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity);
+  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity, kPileHeight);
   const double gaps[] = {3.0 * d, 2.0 * d, 0.0};
   for (size_t k = 0; k < 3; ++k) obs.on_sample(p.at(obs.sample_times()[k], gaps[k]), p.context());
   const std::vector<Crack> cracks = obs.cracks();
@@ -299,7 +301,7 @@ TEST(BlocksAndCracks, ClosingCrackHasItsCloseTimeAndIsNotStable) {
 TEST(BlocksAndCracks, CrackOpeningLaterIsDatedAndSteadyWidthIsNotStable) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter;
-  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity);
+  BlocksAndCracks obs(every_millisecond(), 0.002, p.scene.gravity, kPileHeight);
   const double gaps[] = {0.0, 3.0 * d, 3.0 * d};
   for (size_t k = 0; k < 3; ++k) obs.on_sample(p.at(obs.sample_times()[k], gaps[k]), p.context());
   const std::vector<Crack> cracks = obs.cracks();
@@ -311,7 +313,7 @@ TEST(BlocksAndCracks, CrackOpeningLaterIsDatedAndSteadyWidthIsNotStable) {
 TEST(BlocksAndCracks, BlockAccelerationsAndTheirProduct) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter, g = p.scene.gravity, dt = 1e-3;
-  BlocksAndCracks obs(every_millisecond(), dt, g);
+  BlocksAndCracks obs(every_millisecond(), dt, g, kPileHeight);
   obs.on_sample(p.at(0.0, 3.0 * d), p.context());
   // After dt the lower block falls freely (Gamma = 1), the upper one at half of g (Eq. 8).
   Snapshot s = p.at(dt, 3.0 * d);
@@ -329,8 +331,9 @@ TEST(BlocksAndCracks, BlockAccelerationsAndTheirProduct) {
 TEST(BlocksAndCracks, RejectsNonPositiveRules) {
   CrackSpec spec = every_millisecond();
   spec.bond_gap = 0.0;
-  EXPECT_THROW(BlocksAndCracks(spec, 0.01, 9.81), std::invalid_argument);
+  EXPECT_THROW(BlocksAndCracks(spec, 0.01, 9.81, kPileHeight), std::invalid_argument);
   spec = every_millisecond();
   spec.min_gap = 0.0;
-  EXPECT_THROW(BlocksAndCracks(spec, 0.01, 9.81), std::invalid_argument);
+  EXPECT_THROW(BlocksAndCracks(spec, 0.01, 9.81, kPileHeight), std::invalid_argument);
+  EXPECT_THROW(BlocksAndCracks(every_millisecond(), 0.01, 9.81, 0.0), std::invalid_argument);
 }

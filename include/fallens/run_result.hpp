@@ -42,7 +42,7 @@ struct TopResult {
 struct Crack {
   double t_open = 0.0;            // s, first seen
   double height = 0.0;            // m, gap centre above the pile bottom at opening
-  double relative_height = 0.0;   // height / h0 (initial pile height)
+  double relative_height = 0.0;   // height / h0, h0 = layers * row height (as for S0)
   double t_close = -1.0;          // s, when it closed; < 0 if still open at the end
   bool stable = false;            // it grew (paper: expected only below h0/2)
   bool predicted_stable = false;  // the continuum criterion h_d < h0/2 (paper III B, Eq. 8)

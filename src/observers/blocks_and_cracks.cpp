@@ -173,10 +173,11 @@ CrackInterface crack_interface(const Snapshot& s, double radius, const Block& lo
   return out;
 }
 
-BlocksAndCracks::BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity)
-    : spec_(spec), times_(regular_times(spec.dt, t_end)), gravity_(gravity) {
+BlocksAndCracks::BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity, double pile_height)
+    : spec_(spec), times_(regular_times(spec.dt, t_end)), gravity_(gravity), h0_(pile_height) {
   if (!(spec.bin_height > 0.0) || !(spec.min_gap > 0.0) || !(spec.bond_gap > 0.0))
     throw std::invalid_argument("cracks: bin_height, bond_gap and min_gap must be positive");
+  if (!(pile_height > 0.0)) throw std::invalid_argument("cracks: the pile height h0 must be positive");
 }
 
 void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
@@ -187,12 +188,7 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
   for (size_t b = 0; b < blocks.size(); ++b)
     for (const int32_t p : blocks[b].particles) block_of[static_cast<size_t>(p)] = static_cast<int32_t>(b);
 
-  if (!analysed_) {
-    bin_height_ = spec_.bin_height * 2.0 * c.radius;
-    double top = -std::numeric_limits<double>::infinity();
-    for (const double y : s.y) top = std::max(top, y + c.radius);
-    h0_ = blocks.empty() ? 0.0 : top - pile_bottom(blocks);
-  }
+  if (!analysed_) bin_height_ = spec_.bin_height * 2.0 * c.radius;
 
   // Ancestors: the previous block holding most of each block's particles (-1 if none did).
   std::vector<int32_t> ancestor(blocks.size(), -1);
@@ -242,7 +238,7 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
       Crack crack;
       crack.t_open = s.time;
       crack.height = face.height - bottom;
-      crack.relative_height = h0_ > 0.0 ? crack.height / h0_ : std::numeric_limits<double>::quiet_NaN();
+      crack.relative_height = crack.height / h0_;
       index = cracks_.size();
       cracks_.push_back(std::move(crack));
     }

@@ -73,9 +73,11 @@ double pile_bottom(const std::vector<Block>& blocks);
 
 class BlocksAndCracks final : public Observer {
  public:
-  // Analyses every spec.dt from t = 0 to t_end. Throws std::invalid_argument unless dt,
-  // bin_height, bond_gap and min_gap are positive.
-  BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity);
+  // Analyses every spec.dt from t = 0 to t_end. Crack heights are given relative to
+  // pile_height, the h0 of the continuum model: the run layer passes the lattice's height, the
+  // same h0 as S0's (the highest particle at t = 0 flies a few d above the pile). Throws
+  // std::invalid_argument unless dt, bin_height, bond_gap, min_gap and pile_height are positive.
+  BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity, double pile_height);
 
   [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
   void on_sample(const Snapshot& snapshot, const SnapshotContext& context) override;
@@ -83,7 +85,7 @@ class BlocksAndCracks final : public Observer {
   // Every crack seen, in order of opening, with stability decided as of the last analysis.
   [[nodiscard]] std::vector<Crack> cracks() const;
   [[nodiscard]] BlockAccelerations accelerations() const;
-  // Pile height at the first analysis (t = 0): highest disk top minus the lowest block bottom.
+  // h0, the pile height crack heights are relative to.
   [[nodiscard]] double initial_height() const { return h0_; }
 
  private:
