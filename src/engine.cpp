@@ -130,6 +130,7 @@ void Engine::rescale_to_removal_speed() {
   if (!(sum > 0.0)) return;  // a pile at rest has no direction to scale
   // One factor for all: the relaxed velocity field keeps its shape, only its temperature is set.
   const double f = target / std::sqrt(sum / static_cast<double>(bodies_.size()));
+  removal_speed_factor_ = f;
   for (Body& b : bodies_) {
     b.vx *= f;
     b.vy *= f;

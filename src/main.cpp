@@ -85,7 +85,10 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
 void print_run_summary(const RunResult& r, const std::string& output) {
   const int64_t events = r.pair_collisions + r.wall_collisions + r.piston_collisions;
   std::printf("\nstatus          %s%s%s\n", r.status.c_str(), r.message.empty() ? "" : ": ", r.message.c_str());
-  std::printf("v_rms(t=0)      %.4g m/s\n", r.v_rms_t0);
+  if (std::isfinite(r.v_rms_t0) && r.v_rms_relaxed != r.v_rms_t0)
+    std::printf("v_rms(t=0)      %.4g m/s (rescaled from the relaxed %.4g m/s)\n", r.v_rms_t0, r.v_rms_relaxed);
+  else
+    std::printf("v_rms(t=0)      %.4g m/s\n", r.v_rms_t0);
   if (r.fall.points > 0)
     std::printf("Gamma           %.4f +- %.4f  (fit to t = %.3f s, S0 = %.2f)\nK mu_w          %.4f +- %.4f  (Eq. 7)\n",
                 r.fall.gamma, r.fall.gamma_stderr, r.fall.t_fit_end, r.fall.S0, r.fall.K_mu_w, r.fall.K_mu_w_stderr);

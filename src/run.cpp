@@ -149,6 +149,7 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
   r.tc_fraction = c.collisions() > 0 ? static_cast<double>(c.tc_collisions) / static_cast<double>(c.collisions()) : 0.0;
   r.max_overlap = c.max_overlap;
   r.v_rms_t0 = m.speed_at_removal.v_rms;
+  r.v_rms_relaxed = r.v_rms_t0 / engine.removal_speed_factor();
   if (m.packing) r.packing = m.packing->result();
   if (m.pressure) r.pressure = m.pressure->result(r.end_time);
   if (m.cracks) {
@@ -189,7 +190,7 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   const double cpu_start = thread_cpu_seconds();
   RunResult r;
   r.energy_residual = kNaN;
-  r.v_rms_t0 = kNaN;
+  r.v_rms_t0 = r.v_rms_relaxed = kNaN;
   const auto stop_clocks = [&] {
     r.wall_seconds = seconds_since(wall_start);
     r.cpu_seconds = thread_cpu_seconds() - cpu_start;

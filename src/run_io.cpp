@@ -159,6 +159,7 @@ void indicators(Io& io, R& r) {
   io.real("max_overlap", r.max_overlap);
   io.real("energy_residual", r.energy_residual);
   io.real("v_rms_t0", r.v_rms_t0);
+  io.real("v_rms_relaxed", r.v_rms_relaxed);
   io.count("particles", r.particles);
   io.real("fall_gamma", r.fall.gamma);
   io.real("fall_gamma_stderr", r.fall.gamma_stderr);

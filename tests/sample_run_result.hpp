@@ -46,6 +46,7 @@ inline RunResult minimal_sample_run() {
   r.max_overlap = 3.7e-9;
   r.energy_residual = std::numeric_limits<double>::quiet_NaN();  // energy was not measured
   r.v_rms_t0 = 0.0498;
+  r.v_rms_relaxed = 0.0821;
   r.wall_seconds = 12.5;
   r.cpu_seconds = 12.25;
   r.particles = 1562;

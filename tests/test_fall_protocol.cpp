@@ -94,6 +94,11 @@ TEST(FallProtocol, RunReportsTheRescaledSpeed) {
   const RunResult r = run_scene(s);
   ASSERT_EQ(r.status, "ok") << r.message;
   EXPECT_NEAR(r.v_rms_t0, 0.04, 1e-15);
+  // What the relaxation alone gave is kept: the same scene without the rescale.
+  const RunResult plain = run_scene(small_scene());
+  EXPECT_EQ(plain.v_rms_relaxed, plain.v_rms_t0);
+  EXPECT_NEAR(r.v_rms_relaxed, plain.v_rms_t0, 1e-15 * plain.v_rms_t0);
+  EXPECT_GT(r.v_rms_relaxed, 0.05);
 }
 
 TEST(FallProtocol, GammaIsFittedWithTheMeasuredVelocityAndTheLatticeAspectRatio) {

@@ -59,6 +59,7 @@ void expect_equal(const RunResult& a, const RunResult& b) {
   EXPECT_SAME(a, b, max_overlap);
   EXPECT_SAME(a, b, energy_residual);
   EXPECT_SAME(a, b, v_rms_t0);
+  EXPECT_SAME(a, b, v_rms_relaxed);
   EXPECT_SAME(a, b, wall_seconds);
   EXPECT_SAME(a, b, cpu_seconds);
   EXPECT_EQ(a.particles, b.particles);

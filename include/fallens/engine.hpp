@@ -85,6 +85,8 @@ class Engine {
   [[nodiscard]] const Scene& scene() const { return scene_; }
   [[nodiscard]] bool piston_present() const { return phase_.piston_present; }
   [[nodiscard]] bool spins_active() const { return phase_.rough; }
+  // The factor protocol.v_rms_at_removal multiplied every velocity by at t = 0; 1 without it.
+  [[nodiscard]] double removal_speed_factor() const { return removal_speed_factor_; }
   // All particles at time t >= time(), by exact flight from their last event (const).
   [[nodiscard]] Snapshot snapshot(double t) const;
   [[nodiscard]] Snapshot snapshot() const { return snapshot(now_); }
@@ -178,6 +180,7 @@ class Engine {
   // Watchdog block: events since block_start_time_.
   int64_t block_events_ = 0, block_size_ = 0;
   bool relaxing_ = false;  // before t = 0: on the piston, elastic and smooth
+  double removal_speed_factor_ = 1.0;
   double block_start_time_ = 0.0;
   bool prefetch_ = false;  // large systems: prefetch the coming events' data
   uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched

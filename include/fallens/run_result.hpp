@@ -89,6 +89,7 @@ struct RunResult {
   double max_overlap = 0.0;      // in units of d
   double energy_residual = 0.0;  // from EnergyResult if measured, else NaN
   double v_rms_t0 = 0.0;         // m/s at t = 0
+  double v_rms_relaxed = 0.0;    // m/s at t = 0 before protocol.v_rms_at_removal (= v_rms_t0 without)
   double wall_seconds = 0.0, cpu_seconds = 0.0;
   int64_t particles = 0;
   // Measurements the scene asked for.
