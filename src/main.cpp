@@ -58,6 +58,17 @@ bool same_file(const std::string& a, const std::string& b) {
   return !a.empty() && !b.empty() && fs::exists(a) && fs::exists(b) && fs::equivalent(a, b);
 }
 
+// `fallens run` and `fallens merge` are one process each: under `mpirun -n N` every rank would
+// do the same work and write the same file. Rank 0 throws the reason; the others return true
+// (exit quietly with code 2).
+bool refused_under_mpirun(const std::string& what, const std::string& instead) {
+  const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if (!ranks || std::atoi(ranks) <= 1) return false;
+  const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+  if (rank && std::atoi(rank) != 0) return true;
+  throw std::invalid_argument(what + ", but mpirun started it " + ranks + " times: " + instead);
+}
+
 // A whole string of decimal digits into a non-negative int (no sign, no blanks).
 bool parse_count(const std::string& text, int& value) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
@@ -150,12 +161,9 @@ int cmd_run(int argc, char** argv) {
                                        ->type_name("N");
   app.add_flag("-q,--quiet", quiet, "no progress line");
   if (const int stop = parse_command_line(app, argc, argv, "fallens run"); stop >= 0) return stop;
-  if (const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE"); ranks && std::atoi(ranks) > 1) {
-    const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
-    if (rank && std::atoi(rank) != 0) return kExitUsage;  // rank 0 says why
-    throw std::invalid_argument(std::string("'fallens run' simulates one scene on one core, but mpirun started it ") +
-                                ranks + " times: run it without mpirun, or put the scene in an ensemble file");
-  }
+  if (refused_under_mpirun("'fallens run' simulates one scene on one core",
+                                          "run it without mpirun, or put the scene in an ensemble file"))
+    return kExitUsage;
   if (is_ensemble_file(scene_path))
     throw std::invalid_argument(scene_path + " is an ensemble file (it names a base scene): run it with "
                                 "'mpirun -n N fallens " + scene_path + "'");
@@ -203,6 +211,8 @@ int cmd_merge(int argc, char** argv) {
   app.add_option("output", output, "merged file")->required();
   app.add_option("shards", shards, "shard files (fallens ENSEMBLE --shard I/N)")->required()->check(CLI::ExistingFile);
   if (const int stop = parse_command_line(app, argc, argv, "fallens merge"); stop >= 0) return stop;
+  if (refused_under_mpirun("'fallens merge' is one process", "run it without mpirun"))
+    return kExitUsage;
   for (const std::string& shard : shards)
     if (same_file(output, shard))
       throw std::invalid_argument("output " + output + " is also a shard: choose another output file");

@@ -133,7 +133,7 @@ void require_width(const Reader& r, const Length& length, const Scale& scale) {
                 " (the container must be wider than a particle)");
   r.require(*length.item, w <= kMaxWidth,
             "must be <= " + (in_d ? detail::format_number(kMaxWidth)
-                                  : detail::format_number(kMaxWidth * scale.d) + " m = 1e7 d") +
+                                  : detail::format_number(kMaxWidth * scale.d) + " m = " + detail::format_number(kMaxWidth) + " d") +
                 " (the cell grid takes about 8 bytes per d of width)");
 }
 

@@ -109,6 +109,7 @@ env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=1 "$FALLENS" run small.yaml >ran
 got=$?
 set -e
 [ "$got" -eq 2 ] && [ ! -s rank1.txt ] || fail "rank 1 of 'mpirun fallens run': exit $got, said: $(cat rank1.txt)"
+expect 2 "'fallens merge' is one process, but mpirun started it 2 times: run it without mpirun" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" merge m.h5 small.h5
 expect 2 "--shard: expected I/N with integers I and N, got '1/2/3'" -- "$FALLENS" ens.yaml --shard 1/2/3
 expect 2 "--shard: expected I/N with integers I and N, got 'a/b'" -- "$FALLENS" ens.yaml --shard a/b
 expect 2 "--shard: need 0 <= I < N, got '2/2'" -- "$FALLENS" ens.yaml --shard 2/2
