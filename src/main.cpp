@@ -43,7 +43,8 @@ constexpr const char* kOverview =
     "  fallens merge OUT.h5 SHARD.h5...             combine the shard files of an array job\n"
     "  fallens --version\n\n"
     "Try: fallens run scenes/duran1996.yaml    or    mpirun -n 2 fallens ensembles/default.yaml\n"
-    "Exit codes: 0 ok, 2 bad input, 3 some runs failed, 130/143 interrupted (results kept).\n"
+    "Exit codes: 0 ok, 2 bad input, 3 some runs failed or a merge lacks runs, 130/143 interrupted\n"
+    "(results kept).\n"
     "Run 'fallens COMMAND --help' or 'fallens ENSEMBLE.yaml --help' for the options.\n";
 
 std::string default_output(const std::string& input) { return fs::path(input).stem().string() + ".h5"; }
@@ -226,7 +227,8 @@ int cmd_ensemble(int argc, char** argv) {
   app.add_option("ensemble", path, "ensemble YAML file (see ensembles/)")->required();
   const CLI::Option* output_option =
       app.add_option("-o,--output", output, "output file (default: the ensemble's output key, or its name with .h5)");
-  app.add_flag("--resume", opt.resume, "reuse the runs already checkpointed in OUTPUT.d/; exit at once if OUTPUT is complete");
+  app.add_flag("--resume", opt.resume, "reuse the runs already checkpointed in OUTPUT.d/; exit at once if OUTPUT is complete; "
+                 "refuse an existing OUTPUT of another ensemble or shard");
   app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
   app.set_version_flag("--version", "fallens " FALLENS_VERSION);
   if (const int stop = parse_command_line(app, argc, argv, "fallens ENSEMBLE.yaml"); stop >= 0) return stop;
