@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "fallens/initial_state.hpp"
 #include "small_pile.hpp"
+#include "same_bits.hpp"
 
 using namespace fallens;
 
@@ -107,24 +107,10 @@ TEST(Engine, SameSeedGivesBitIdenticalStates) {
     return Outcome{e.snapshot(), e.time(), e.counters()};
   };
   const Outcome a = run(7), b = run(7), c = run(8);
-  const auto same_bits = [](const std::vector<double>& u, const std::vector<double>& v) {
-    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
-  };
   ASSERT_EQ(a.snap.x.size(), 300u);
-  EXPECT_TRUE(same_bits(a.snap.x, b.snap.x));
-  EXPECT_TRUE(same_bits(a.snap.y, b.snap.y));
-  EXPECT_TRUE(same_bits(a.snap.vx, b.snap.vx));
-  EXPECT_TRUE(same_bits(a.snap.vy, b.snap.vy));
-  EXPECT_TRUE(same_bits(a.snap.w, b.snap.w));
+  expect_same_state(a.snap, b.snap);
   EXPECT_EQ(a.time, b.time);
-  EXPECT_EQ(a.counters.pair_collisions, b.counters.pair_collisions);
-  EXPECT_EQ(a.counters.wall_collisions, b.counters.wall_collisions);
-  EXPECT_EQ(a.counters.piston_collisions, b.counters.piston_collisions);
-  EXPECT_EQ(a.counters.shell_crossings, b.counters.shell_crossings);
-  EXPECT_EQ(a.counters.stale_events, b.counters.stale_events);
-  EXPECT_EQ(a.counters.tc_collisions, b.counters.tc_collisions);
-  EXPECT_EQ(a.counters.energy_dissipated, b.counters.energy_dissipated);
-  EXPECT_EQ(a.counters.max_overlap, b.counters.max_overlap);
+  expect_same_counters(a.counters, b.counters);
   // Another seed starts from other velocities, so the states part.
   EXPECT_FALSE(same_bits(a.snap.x, c.snap.x));
 }
@@ -138,7 +124,7 @@ TEST(Engine, ObserversDoNotChangeTheRun) {
   watched.add_observer(obs);
   ASSERT_TRUE(watched.run().ok());
   const Snapshot a = plain.snapshot(), b = watched.snapshot();
-  EXPECT_EQ(std::memcmp(a.y.data(), b.y.data(), a.y.size() * sizeof(double)), 0);
+  EXPECT_TRUE(same_bits(a.y, b.y));
 }
 
 TEST(Engine, ElasticRunConservesEnergy) {
@@ -314,15 +300,8 @@ TEST(InitialState, VelocitiesAreUniformInRangeAndSeeded) {
   EXPECT_NEAR(sum2 / p.size() / (2.0 * s.protocol.v0 * s.protocol.v0 / 3.0), 1.0, 0.05);
   // The state depends on the seed alone: built twice, bit for bit the same; another seed gives
   // other velocities on the same lattice.
-  const auto same_bits = [](const std::vector<double>& u, const std::vector<double>& v) {
-    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
-  };
   const ParticleArrays again = build_initial_state(s);
-  EXPECT_TRUE(same_bits(p.x, again.x));
-  EXPECT_TRUE(same_bits(p.y, again.y));
-  EXPECT_TRUE(same_bits(p.vx, again.vx));
-  EXPECT_TRUE(same_bits(p.vy, again.vy));
-  EXPECT_TRUE(same_bits(p.w, again.w));
+  expect_same_state(p, again);
   s.protocol.seed += 1;
   const ParticleArrays other = build_initial_state(s);
   EXPECT_TRUE(same_bits(p.x, other.x));

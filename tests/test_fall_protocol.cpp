@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/run.hpp"
 #include "small_pile.hpp"
+#include "same_bits.hpp"
 
 using namespace fallens;
 
@@ -21,10 +21,6 @@ double rms_speed(const Snapshot& s) {
   double sum = 0.0;
   for (size_t i = 0; i < s.vx.size(); ++i) sum += s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i];
   return std::sqrt(sum / static_cast<double>(s.vx.size()));
-}
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 // Records the state the observers see at t = 0.

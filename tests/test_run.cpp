@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -13,6 +12,7 @@
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "small_pile.hpp"
+#include "same_bits.hpp"
 
 using namespace fallens;
 
@@ -25,10 +25,6 @@ Scene small_scene(bool measure_all) {
   m.packing.enabled = m.pressure.enabled = m.top.enabled = m.cracks.enabled = measure_all;
   m.energy.enabled = m.snapshots.enabled = measure_all;
   return s;
-}
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 }  // namespace
@@ -153,13 +149,13 @@ TEST(RunScene, ProgressReportsChangeNothing) {
   EXPECT_EQ(plain.wall_collisions, watched.wall_collisions);
   EXPECT_EQ(plain.shell_crossings, watched.shell_crossings);
   EXPECT_EQ(plain.stale_events, watched.stale_events);
-  EXPECT_EQ(std::memcmp(&plain.v_rms_t0, &watched.v_rms_t0, sizeof(double)), 0);
+  EXPECT_TRUE(same_bits(plain.v_rms_t0, watched.v_rms_t0));
   EXPECT_TRUE(same_bits(plain.top.h_top, watched.top.h_top));
   EXPECT_TRUE(same_bits(plain.energy.dissipated, watched.energy.dissipated));
   EXPECT_TRUE(same_bits(plain.pressure.total_series, watched.pressure.total_series));
   EXPECT_TRUE(same_bits(plain.packing.fraction.data, watched.packing.fraction.data));
   EXPECT_TRUE(same_bits(plain.snapshots.positions.back().data, watched.snapshots.positions.back().data));
-  EXPECT_EQ(std::memcmp(&plain.fall.gamma, &watched.fall.gamma, sizeof(double)), 0);
+  EXPECT_TRUE(same_bits(plain.fall.gamma, watched.fall.gamma));
 }
 
 // Ctrl-C on `fallens run`: the run ends at the step where the stop was asked for, with status
@@ -181,7 +177,7 @@ TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
   ASSERT_FALSE(stopped.top.h_top.empty());
   ASSERT_LT(stopped.top.h_top.size(), plain.top.h_top.size());
   for (size_t k = 0; k < stopped.top.h_top.size(); ++k)
-    EXPECT_EQ(std::memcmp(&stopped.top.h_top[k], &plain.top.h_top[k], sizeof(double)), 0) << "sample " << k;
+    EXPECT_TRUE(same_bits(stopped.top.h_top[k], plain.top.h_top[k])) << "sample " << k;
 }
 
 // A long step (here the first 1% of a 10 s run on the piston, ~10^5 events) still stops at

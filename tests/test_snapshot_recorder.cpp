@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <vector>
 
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/observers/pile_top.hpp"
 #include "small_pile.hpp"
+#include "same_bits.hpp"
 
 using namespace fallens;
 
@@ -75,25 +75,11 @@ TEST(SnapshotRecorder, WatchedRunIsThePlainRunBitForBit) {
 
   EXPECT_EQ(plain.time(), watched.time());
   const Snapshot a = plain.snapshot(), b = watched.snapshot();
-  const auto same_bits = [](const std::vector<double>& u, const std::vector<double>& v) {
-    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
-  };
   ASSERT_EQ(a.x.size(), 300u);
-  EXPECT_TRUE(same_bits(a.x, b.x));
-  EXPECT_TRUE(same_bits(a.y, b.y));
-  EXPECT_TRUE(same_bits(a.vx, b.vx));
-  EXPECT_TRUE(same_bits(a.vy, b.vy));
-  EXPECT_TRUE(same_bits(a.w, b.w));
+  expect_same_state(a, b);
   const EngineCounters& p = plain.counters();
   const EngineCounters& q = watched.counters();
-  EXPECT_EQ(p.pair_collisions, q.pair_collisions);
-  EXPECT_EQ(p.wall_collisions, q.wall_collisions);
-  EXPECT_EQ(p.piston_collisions, q.piston_collisions);
-  EXPECT_EQ(p.shell_crossings, q.shell_crossings);
-  EXPECT_EQ(p.stale_events, q.stale_events);
-  EXPECT_EQ(p.tc_collisions, q.tc_collisions);
-  EXPECT_EQ(std::memcmp(&p.energy_dissipated, &q.energy_dissipated, sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(&p.max_overlap, &q.max_overlap, sizeof(double)), 0);
+  expect_same_counters(p, q);
   EXPECT_EQ(count.n, q.collisions());
   EXPECT_GT(p.collisions(), 10000);  // a run long enough to part at the first difference
 }
