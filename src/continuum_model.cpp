@@ -49,11 +49,11 @@ double product_law_residual(std::span<const double> block_gammas, double gamma0)
 }
 
 FallFit fit_fall(std::span<const double> t, std::span<const double> h_top, double g, double S0,
-                 double t_max, InitialVelocity v0) {
+                 double t_max, std::optional<double> v0) {
   if (t.size() != h_top.size())
     throw std::invalid_argument("fit_fall: t has " + std::to_string(t.size()) +
                                 " samples but h_top has " + std::to_string(h_top.size()));
-  const bool fit_v0 = v0 == InitialVelocity::fitted;
+  const bool fit_v0 = !v0.has_value();
   const int p = fit_v0 ? 3 : 2;
 
   // Only the compact phase, [0, t_max], obeys the model: later points describe blocks.
@@ -63,7 +63,7 @@ FallFit fit_fall(std::span<const double> t, std::span<const double> h_top, doubl
       used.push_back(i);
   const int n = static_cast<int>(used.size());
 
-  FallFit fit{nan, nan, nan, fit_v0 ? nan : 0.0, nan, n, nan, nan};
+  FallFit fit{nan, nan, nan, fit_v0 ? nan : *v0, nan, n, nan, nan};
   if (n < 4) return fit;
 
   // Unknowns x = (h_top0, Gamma[, v0]); QR rather than normal equations, whose condition number
@@ -75,7 +75,7 @@ FallFit fit_fall(std::span<const double> t, std::span<const double> h_top, doubl
     A(r, 0) = 1.0;
     A(r, 1) = -0.5 * g * ti * ti;
     if (fit_v0) A(r, 2) = ti;
-    b(r) = h_top[used[r]];
+    b(r) = h_top[used[r]] - (fit_v0 ? 0.0 : *v0 * ti);  // a known v0 t is moved to the data
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
   if (qr.rank() < p) return fit;  // samples at too few distinct times (or g = 0)

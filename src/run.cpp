@@ -125,10 +125,7 @@ FallSummary summarise_fall(const TopResult& top, double t_fit_end, const Scene& 
   if (top.t.empty() || top.t.front() != 0.0) return f;
   f.h0 = initial_pile_height(scene);
   f.S0 = f.h0 / scene.width;
-  const double v0 = top.v_cm.front();
-  std::vector<double> h_less_v0_t(top.t.size());
-  for (size_t i = 0; i < top.t.size(); ++i) h_less_v0_t[i] = top.h_cm[i] - v0 * top.t[i];
-  const FallFit fit = fit_fall(top.t, h_less_v0_t, scene.gravity, f.S0, t_fit_end, InitialVelocity::zero);
+  const FallFit fit = fit_fall(top.t, top.h_cm, scene.gravity, f.S0, t_fit_end, top.v_cm.front());
   f.gamma = fit.gamma;
   f.gamma_stderr = fit.gamma_stderr;
   f.K_mu_w = fit.K_mu_w;

@@ -162,12 +162,26 @@ TEST(FitFall, IgnoresPointsOutsideZeroToTMax) {
 
 TEST(FitFall, FixedZeroInitialVelocity) {
   const Trajectory tr = fall(0.0, 0, 100);
-  const FallFit f = fit_fall(tr.t, tr.h, g, S0, 0.2, InitialVelocity::zero);
+  const FallFit f = fit_fall(tr.t, tr.h, g, S0, 0.2, 0.0);
   EXPECT_EQ(f.v0, 0.0);
   EXPECT_EQ(f.points, 101);
   EXPECT_NEAR(f.gamma, gamma_true, 5e-4);
   EXPECT_LT(std::abs(f.gamma - gamma_true), 4.0 * f.gamma_stderr);
   EXPECT_NEAR(f.K_mu_w, K, 2e-4);
+}
+
+// A measured, nonzero v0 is taken as given: the same Gamma as with v0 = 0 on data shifted by v0 t.
+TEST(FitFall, KnownInitialVelocity) {
+  const Trajectory tr = fall(0.03, 0, 100), still = fall(0.0, 0, 100);
+  const FallFit f = fit_fall(tr.t, tr.h, g, S0, 0.2, 0.03);
+  const FallFit ref = fit_fall(still.t, still.h, g, S0, 0.2, 0.0);
+  EXPECT_EQ(f.v0, 0.03);
+  EXPECT_NEAR(f.gamma, gamma_true, 5e-4);
+  EXPECT_NEAR(f.gamma, ref.gamma, 1e-12);
+  EXPECT_NEAR(f.gamma_stderr, ref.gamma_stderr, 1e-12);
+  // Given the wrong v0 (0 instead of 0.03 m/s), the fit moves off by 0.057: a hundred times
+  // the tolerance above.
+  EXPECT_GT(std::abs(fit_fall(tr.t, tr.h, g, S0, 0.2, 0.0).gamma - gamma_true), 0.05);
 }
 
 TEST(FitFall, DegenerateInputs) {

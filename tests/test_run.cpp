@@ -249,9 +249,7 @@ TEST(RunScene, FrictionalWallsHoldThePileBack) {
   EXPECT_GT(walls.t.size(), 100u);
   EXPECT_GT(lift, 0.0);  // friction holds the pile up
   // Fitted as run_scene does: with the measured v_cm(0), h_cm(t) - v_cm(0) t = c - Gamma g t^2/2.
-  std::vector<double> h_less_v0_t;
-  for (size_t k = 0; k < h_cm.size(); ++k) h_less_v0_t.push_back(h_cm[k] - v0 * r.top.t[k]);
-  const FallFit ref = fit_fall(r.top.t, h_less_v0_t, scene.gravity, r.fall.S0, r.fall.t_fit_end, InitialVelocity::zero);
+  const FallFit ref = fit_fall(r.top.t, h_cm, scene.gravity, r.fall.S0, r.fall.t_fit_end, v0);
   EXPECT_NEAR(r.top.v_cm.front(), v0, 1e-15);
   EXPECT_NEAR(r.fall.gamma, ref.gamma, 1e-12);  // measured 6e-15 apart
   EXPECT_LT(r.fall.gamma, 1.0);

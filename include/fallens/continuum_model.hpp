@@ -13,6 +13,7 @@
 // the same pile (vault_range(L, k/2) gives h0/zeta = S0 k).
 #pragma once
 
+#include <optional>
 #include <span>
 
 namespace fallens {
@@ -50,19 +51,19 @@ struct FallFit {
   double gamma;         // Gamma (acceleration / g)
   double gamma_stderr;  // standard errors from the residual variance, RSS/(points - parameters)
   double h_top0;
-  double v0;            // exactly 0 when fixed by the caller
+  double v0;            // the caller's value when it is known
   double rms_residual;  // sqrt(RSS/points)
   int points;           // points used: t in [0, t_max], finite t and h_top
   double K_mu_w;        // -ln(Gamma)/S0 by Eq. 7; NaN if Gamma <= 0
   double K_mu_w_stderr; // gamma_stderr/(Gamma S0), first-order propagation
 };
-enum class InitialVelocity { fitted, zero };
 
 // t_max: time of the first crack (the model holds only while the pile is compact), or +inf.
-// With fewer than 4 usable points every fitted value is NaN. Throws std::invalid_argument if
-// t and h_top differ in length.
+// v0: the initial velocity when it is known (measured), which is then not fitted; without it
+// the fit has three unknowns. With fewer than 4 usable points every fitted value is NaN.
+// Throws std::invalid_argument if t and h_top differ in length.
 FallFit fit_fall(std::span<const double> t, std::span<const double> h_top, double g, double S0,
-                 double t_max, InitialVelocity v0 = InitialVelocity::fitted);
+                 double t_max, std::optional<double> v0 = std::nullopt);
 
 // K mu_w from Gamma0 measured at several aspect ratios: weighted least squares of
 // ln Gamma0 = -S0 K_mu_w, a line through the origin (Eq. 7).
