@@ -133,8 +133,8 @@ void print_run_summary(const RunResult& r, const std::string& output) {
 }
 
 // Ctrl-C or SIGTERM during `fallens run`: the first ends the run within a few ms (the engine asks
-// between events, once per watchdog block, besides the 1% steps) and the file
-// is still written (status "interrupted"); a second one ends the process at once.
+// between events, once per watchdog block) and the file is still written (status
+// "interrupted"); a second one ends the process at once.
 volatile std::sig_atomic_t g_run_signal = 0;
 extern "C" void on_run_signal(int sig) {
   g_run_signal = sig;

@@ -81,27 +81,19 @@ struct Measurements {
   Measurements& operator=(const Measurements&) = delete;
 };
 
-// Runs to t_end in one call, or in 100 steps with a progress report and a stop check after
-// each. Stepping only adds stopping points to run_until, which processes the same events in the
-// same order. Sets `interrupted` if options.stop_requested ended the run at a step before t_end
-// (the engine asks it too, every few ms, and then stops between events with kInterrupted).
-StopReason run_to_end(Engine& engine, double t_end, const RunOptions& options, Clock::time_point wall_start,
-                      bool& interrupted) {
+// Runs to t_end in one call, or in 100 steps with a progress report after each. Stepping only
+// adds stopping points to run_until, which processes the same events in the same order. A stop
+// request is the engine's alone: it asks the check every few ms and stops between two events.
+StopReason run_to_end(Engine& engine, double t_end, const RunOptions& options, Clock::time_point wall_start) {
   const double t_start = engine.time();
-  if ((!options.progress && !options.stop_requested) || !(t_end > t_start)) return engine.run_until(t_end);
+  if (!options.progress || !(t_end > t_start)) return engine.run_until(t_end);
   constexpr int kSteps = 100;
   StopReason stop;
-  for (int k = 1; k <= kSteps; ++k) {
+  for (int k = 1; k <= kSteps && stop.ok(); ++k) {
     const double t = k == kSteps ? t_end : t_start + (t_end - t_start) * k / kSteps;
     stop = engine.run_until(t);
-    if (options.progress)
-      options.progress(RunProgress{engine.time(), t_start, t_end, engine.counters().collisions(),
-                                   seconds_since(wall_start)});
-    if (!stop.ok()) break;
-    if (k < kSteps && options.stop_requested && options.stop_requested()) {
-      interrupted = true;
-      break;
-    }
+    options.progress(RunProgress{engine.time(), t_start, t_end, engine.counters().collisions(),
+                                 seconds_since(wall_start)});
   }
   return stop;
 }
@@ -207,11 +199,10 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   }
   // What was measured before an exception in the run is kept, like after a watchdog stop.
   try {
-    bool interrupted = false;
     if (options.stop_requested) engine->set_stop_check(options.stop_requested);
-    const StopReason stop = run_to_end(*engine, scene.protocol.t_end, options, wall_start, interrupted);
-    interrupted = interrupted || stop.status == RunStatus::kInterrupted;
-    r.status = interrupted ? "interrupted" : std::string(to_string(stop.status));
+    const StopReason stop = run_to_end(*engine, scene.protocol.t_end, options, wall_start);
+    const bool interrupted = stop.status == RunStatus::kInterrupted;
+    r.status = std::string(to_string(stop.status));
     r.message = interrupted ? "stopped on request at t = " + std::to_string(engine->time()) + " s" : stop.message;
   } catch (const std::exception& e) {
     r.status = "exception";

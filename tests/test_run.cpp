@@ -158,21 +158,34 @@ TEST(RunScene, ProgressReportsChangeNothing) {
   EXPECT_TRUE(same_bits(plain.fall.gamma, watched.fall.gamma));
 }
 
-// Ctrl-C on `fallens run`: the run ends at the step where the stop was asked for, with status
-// "interrupted", and what was measured up to then is the plain run's data up to then.
+// Ctrl-C on `fallens run`: the run ends at the engine's next stop check after the request (the
+// end of its watchdog block), with status "interrupted", and what was measured up to then is the
+// plain run's data up to then.
 TEST(RunScene, StopRequestEndsTheRunAndKeepsWhatWasMeasured) {
   const Scene scene = small_scene(true);
   const RunResult plain = run_scene(scene);
   int steps = 0;
+  double asked_at = 0.0;
   bool stop = false;
   RunOptions options;
-  options.progress = [&](const RunProgress&) { stop = ++steps == 60; };
+  options.progress = [&](const RunProgress& p) {
+    if (++steps == 60) {
+      stop = true;
+      asked_at = p.time;
+    }
+  };
   options.stop_requested = [&] { return stop; };
   const RunResult stopped = run_scene(scene, options);
-  EXPECT_EQ(steps, 60);
+  EXPECT_GE(steps, 60);
+  EXPECT_LT(steps, 100);
+  EXPECT_DOUBLE_EQ(asked_at, -0.01 + 0.04 * 60 / 100);  // step 60 of 100 over [-0.01, 0.03]
   EXPECT_EQ(stopped.status, "interrupted");
-  EXPECT_EQ(stopped.message, "stopped on request at t = 0.014000 s");
-  EXPECT_DOUBLE_EQ(stopped.end_time, -0.01 + 0.04 * 60 / 100);  // step 60 of 100 over [-0.01, 0.03]
+  EXPECT_GE(stopped.end_time, asked_at);
+  EXPECT_LT(stopped.end_time, scene.protocol.t_end);
+  EXPECT_EQ(stopped.message, "stopped on request at t = " + std::to_string(stopped.end_time) + " s");
+  const int64_t events = stopped.pair_collisions + stopped.wall_collisions +
+                         stopped.piston_collisions + stopped.stale_events + stopped.shell_crossings;
+  EXPECT_EQ(events % 10000, 9999);  // at the end of a watchdog block (10^4 events at this N)
   EXPECT_LT(stopped.pair_collisions, plain.pair_collisions);
   ASSERT_FALSE(stopped.top.h_top.empty());
   ASSERT_LT(stopped.top.h_top.size(), plain.top.h_top.size());

@@ -22,9 +22,9 @@ struct RunOptions {
   // Called after each 1% of simulated time [t_start, t_end]. The run then advances in 100
   // steps, which changes nothing in the result (events are processed in the same order).
   std::function<void(const RunProgress&)> progress;
-  // Asked after each of the same 1% steps (set it, and the run steps even without a progress
-  // report), and by the engine every few ms within a step: true ends the run there with status
-  // "interrupted", keeping what was measured up to then, e.g. when the user presses Ctrl-C.
+  // Asked by the engine every few ms (once per watchdog block of at most 2^14 events): true
+  // ends the run there, between two events, with status "interrupted", keeping what was
+  // measured up to then, e.g. when the user presses Ctrl-C.
   std::function<bool()> stop_requested;
 };
 
