@@ -3,8 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdint>
@@ -19,6 +20,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <thread>
 
 #include "fallens/ensemble_summary.hpp"
@@ -46,7 +48,7 @@ std::atomic<int> g_signal{0};
 extern "C" void on_stop_signal(int sig) { g_signal.store(sig); }
 
 std::string run_name(int64_t index) {
-  char buf[16];
+  char buf[24];
   std::snprintf(buf, sizeof buf, "%06lld", static_cast<long long>(index));
   return buf;
 }
@@ -97,7 +99,13 @@ void write_checkpoint(const fs::path& dir, const RunImage& image) {
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     f.write(reinterpret_cast<const char*>(image.bytes.data()), static_cast<std::streamsize>(image.bytes.size()));
-    if (!f) throw std::runtime_error("cannot write checkpoint '" + tmp.string() + "'");
+    f.close();
+    if (!f) {
+      const int err = errno;
+      fs::remove(tmp);
+      throw std::runtime_error("cannot write checkpoint '" + tmp.string() + "': " +
+                               (err != 0 ? std::generic_category().message(err) : "write failed"));
+    }
   }
   fs::rename(tmp, final_path);
 }
@@ -186,6 +194,12 @@ PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
 int64_t assemble(const std::string& output, const PlanInfo& info,
                  const std::vector<std::pair<int64_t, std::string>>& sources, bool complete) {
   std::lock_guard lock(hdf5_mutex());
+  // The file is the runs' files copied whole plus a summary far smaller than them.
+  uintmax_t bytes = 1u << 20;
+  std::set<std::string> files;  // a shard holds many runs
+  for (const auto& source : sources)
+    if (files.insert(source.second).second) bytes += fs::file_size(source.second);
+  h5::require_free_space(output, bytes);
   h5::AtomicFile out(output);
   h5::Group root = out.file().root();
   root.set_attr("creator", "fallens");
@@ -316,7 +330,14 @@ class Master {
     resumed_ = finished_;
     serving_ = true;
     std::thread local([this] { local_worker(); });
-    serve();
+    try {
+      serve();
+    } catch (...) {
+      // A checkpoint that cannot be written (a full disk): the caller aborts the job, which
+      // ends the worker thread too; a joinable thread must not be destroyed.
+      local.detach();
+      throw;
+    }
     if (g_signal.load() != 0) {
       // Stop handing out work, keep what has arrived; runs in flight are abandoned (resume redoes them).
       local.detach();
@@ -329,6 +350,8 @@ class Master {
     }
     local.join();
     drain_local();
+    serving_ = false;  // every worker has been sent kStop and waits for the exit code
+    served_ = true;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     // The master's own cost: receiving, checkpointing and bookkeeping, not its worker thread.
     std::fprintf(stderr, "[fallens] %lld runs in %.3f s (%.3g runs/s); rank 0 master busy %.1f%% of the time\n",
@@ -343,6 +366,8 @@ class Master {
   }
 
   [[nodiscard]] bool serving() const { return serving_; }
+  [[nodiscard]] bool served() const { return served_; }
+  [[nodiscard]] const fs::path& checkpoints() const { return dir_; }
   void release_workers() {
     for (int r = 1; r < ranks_; ++r) {
       MPI_Recv(nullptr, 0, MPI_BYTE, r, kRequest, comm_, MPI_STATUS_IGNORE);
@@ -375,7 +400,12 @@ class Master {
 
   void prepare_checkpoints(const PlanInfo& info) {
     const fs::path stamp = dir_ / "fingerprint";
+    if (fs::exists(dir_) && !fs::is_directory(dir_))
+      throw std::runtime_error("'" + dir_.string() + "' is not a directory, but fallens keeps the runs of an unfinished ensemble there: remove it or choose another output");
+    if (fs::is_directory(dir_) && fs::is_empty(dir_)) fs::remove(dir_);  // holds nothing to keep
     if (fs::exists(dir_)) {
+      if (!fs::exists(stamp))
+        throw std::runtime_error("'" + dir_.string() + "' holds files that are not an ensemble's checkpoints (it has no fingerprint): remove it or choose another output");
       if (!opt_.resume)
         throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of an unfinished ensemble: pass --resume to continue it, or remove the directory");
       std::ifstream in(stamp);
@@ -549,7 +579,8 @@ class Master {
   std::map<int64_t, int64_t> cut_;      // a stopped point's first run left out
   bool apply_target_ = false;
   double cpu_ = 0.0, master_busy_ = 0.0;
-  bool serving_ = false;
+  bool serving_ = false;  // runs are being handed out: only MPI_Abort stops the workers now
+  bool served_ = false;   // all handed out and the workers released
   std::chrono::steady_clock::time_point start_;
 };
 
@@ -577,8 +608,11 @@ int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_C
     std::cerr << "fallens: " << e.what() << "\n";
     // Before serving, the workers wait for their first assignment: release them. Once runs
     // are in flight there is no orderly way back, and the checkpoints stay for --resume.
+    if (master.serving() || master.served())
+      std::cerr << "fallens: the runs that had finished are kept in '" << master.checkpoints().string()
+                << "': resume with --resume\n";
     if (master.serving()) MPI_Abort(comm, kExitUsage);
-    master.release_workers();
+    if (!master.served()) master.release_workers();
     code = kExitUsage;
   }
   MPI_Bcast(&code, 1, MPI_INT, 0, comm);
@@ -611,7 +645,13 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
       throw std::runtime_error("'" + path + "' belongs to a different ensemble than '" + shards.front() + "'");
     }
     for (const std::string& name : root.open_group("runs").children()) {
-      const int64_t index = std::stoll(name);
+      // A run's group is its index in the plan: anything else is not a run of this ensemble.
+      const bool digits = !name.empty() && name.size() <= 18 &&
+                          std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
+      const int64_t index = digits ? std::stoll(name) : -1;
+      if (index < 0 || index >= info.planned_runs || name != run_name(index))
+        throw std::runtime_error("'" + path + "': /runs/" + name + " is not a run of its ensemble (runs are " +
+                                 run_name(0) + " to " + run_name(std::max<int64_t>(info.planned_runs - 1, 0)) + ")");
       if (!seen.insert(index).second) throw std::runtime_error("run " + name + " appears in more than one shard ('" + path + "')");
       sources.emplace_back(index, path);
     }

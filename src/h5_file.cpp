@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <string_view>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
@@ -24,7 +25,10 @@ namespace {
 // HDF5 prints its error stack to stderr by default; we report through exceptions instead.
 // (The setting is process-wide in the serial library; per-thread in thread-safe builds.)
 void quiet() {
-  static const bool done = (H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), true);
+  // No clean-up at exit: after a failed write (a full disk) HDF5 keeps the file half-closed,
+  // and its exit handler's second close of it crashes (seen with HDF5 1.10). The process is
+  // ending; the partial file has been removed already.
+  static const bool done = (H5dont_atexit(), H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), true);
   (void)done;
 }
 
@@ -34,12 +38,22 @@ herr_t innermost_desc(unsigned, const H5E_error2_t* e, void* out) {
   return 0;
 }
 
+// A failed system call's description carries a time stamp, the buffer address and a line
+// break; "error message = '<strerror>'" within it is the part a user needs.
+std::string system_reason(const std::string& desc) {
+  static constexpr std::string_view kKey = "error message = '";
+  const size_t at = desc.find(kKey);
+  if (at == std::string::npos) return desc;
+  const size_t begin = at + kKey.size(), end = desc.find('\'', begin);
+  return end == std::string::npos ? desc : desc.substr(begin, end - begin);
+}
+
 // The most specific message on HDF5's error stack ("name already exists", "file signature not
 // found"), or "" when the last call did not fail inside HDF5.
 std::string hdf5_reason() {
   std::string s;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost_desc, &s);
-  return s;
+  return system_reason(s);
 }
 
 std::string suffix(const std::string& reason) { return reason.empty() ? "" : ": " + reason; }
@@ -564,18 +578,42 @@ void require_writable(const std::string& path) {
     fail("cannot access directory '" + dir + "' (" + std::generic_category().message(errno) + ")");
   }
   if (!S_ISDIR(st.st_mode)) fail("'" + dir + "' is not a directory");
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) fail("it is a directory");
-  // Permission bits do not tell (root, ACLs, read-only mounts, quotas): really create a file.
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) fail("it is a directory");
+    // The output replaces the file by a rename: a device or a pipe would be swapped for it.
+    if (!S_ISREG(st.st_mode)) fail("it exists and is not a regular file");
+    if (::access(path.c_str(), W_OK) != 0)  // read-only or immutable (chattr +i): not ours to replace
+      fail("the existing file is not writable (" + std::generic_category().message(errno) + ")");
+  }
+  // Permission bits do not tell (root, ACLs, read-only mounts, quotas): really create a file,
+  // with a name longer than AtomicFile's temporary ("<path>.partial-<pid>"), so that a name
+  // too long for the file system fails here and not after the run.
   static std::atomic<unsigned> counter{0};
-  const std::string probe = (fs::path(dir) / (".fallens-probe-" + std::to_string(::getpid()) +
-                                              "-" + std::to_string(counter++)))
-                                .string();
+  const std::string probe = path + ".partial-" + std::to_string(::getpid()) + "." + std::to_string(counter++);
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0 && errno == ENAMETOOLONG)
+    fail("the name is too long for the file system (with the temporary suffix '.partial-<pid>')");
   if (fd < 0)
     fail("directory '" + dir + "' is not writable (" + std::generic_category().message(errno) +
          ")");
   ::close(fd);
   ::unlink(probe.c_str());
+}
+
+void require_free_space(const std::string& path, uintmax_t bytes) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  const fs::space_info room = fs::space(dir, ec);
+  if (ec || room.available >= bytes) return;  // unknown room: the write itself will tell
+  const auto mb = [](uintmax_t b) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MB", static_cast<double>(b) / 1e6);
+    return std::string(text);
+  };
+  throw Error("cannot write output '" + path + "': it needs about " + mb(bytes) + " and '" +
+              dir.string() + "' has " + mb(room.available) + " free");
 }
 
 bool is_valid_hdf5(const std::string& path) {

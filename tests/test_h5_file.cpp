@@ -1,8 +1,10 @@
 #include "fallens/h5_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -266,6 +268,36 @@ TEST_F(H5File, RequireWritableAcceptsWritableDirectoryAndLeavesNoProbe) {
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
+// The output is renamed over an existing file: a pipe or device must not be swapped for it.
+TEST_F(H5File, RequireWritableRefusesAPipe) {
+  const std::string p = at("pipe.h5");
+  ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+  EXPECT_EQ(error_of([&] { fallens::h5::require_writable(p); }),
+            "cannot write output '" + p + "': it exists and is not a regular file");
+  EXPECT_FALSE(fs::is_regular_file(p));
+}
+
+// A name that fits the file system but whose temporary "<name>.partial-<pid>" does not fails
+// before the run, not when the finished run is written.
+TEST_F(H5File, RequireWritableRefusesANameWhoseTemporaryIsTooLong) {
+  const std::string p = at(std::string(245, 'n') + ".h5");  // 248 of the 255 a name may have
+  { std::ofstream probe(p); ASSERT_TRUE(probe.good()) << "the name itself must fit"; }
+  fs::remove(p);
+  EXPECT_EQ(error_of([&] { fallens::h5::require_writable(p); }),
+            "cannot write output '" + p + "': the name is too long for the file system (with the "
+            "temporary suffix '.partial-<pid>')");
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(H5File, RequireFreeSpaceNamesWhatIsNeededAndWhatIsFree) {
+  EXPECT_NO_THROW(fallens::h5::require_free_space(at("out.h5"), 1));
+  const std::string message = error_of([&] { fallens::h5::require_free_space(at("out.h5"), uintmax_t{1} << 62); });
+  const std::string head = "cannot write output '" + at("out.h5") + "': it needs about 4611686018427.4 MB and '" +
+                           dir_.string() + "' has ";
+  EXPECT_EQ(message.substr(0, head.size()), head);
+  EXPECT_EQ(message.substr(message.size() - 8), " MB free");
+}
+
 TEST_F(H5File, MissingDatasetErrorNamesDatasetAndFile) {
   const std::string path = at("x.h5");
   File::create(path).root().create_group("runs/000001");
@@ -277,11 +309,10 @@ TEST_F(H5File, MissingDatasetErrorNamesDatasetAndFile) {
   EXPECT_EQ(error_of([&] { f.root().read_string("missing"); }),
             "h5: cannot open dataset '/missing' in '" + path + "': object 'missing' doesn't exist");
   const std::string absent = at("absent.h5");
-  // HDF5's description here lists its open flags, which vary between versions: pin our part and
-  // the OS reason.
-  const std::string e = error_of([&] { File::open_read(absent); });
-  EXPECT_EQ(e.rfind("h5: cannot open file '" + absent + "': unable to open file: name = '" + absent + "', errno = 2", 0), 0u) << e;
-  EXPECT_NE(e.find("No such file or directory"), std::string::npos) << e;
+  // HDF5's description of a failed system call (time stamp, flags, errno) is cut to the OS
+  // reason.
+  EXPECT_EQ(error_of([&] { File::open_read(absent); }),
+            "h5: cannot open file '" + absent + "': No such file or directory");
 }
 
 TEST_F(H5File, WrongTypeOrRankThrows) {

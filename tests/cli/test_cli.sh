@@ -132,4 +132,66 @@ sed -i 's/count: 60/count: 61/' small.yaml
 expect 2 "e.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o e.h5 --resume
 sed -i 's/count: 61/count: 60/' small.yaml
 expect 2 "The following argument was not expected: --frob" -- "$FALLENS" ens.yaml --frob
+# Outputs that the final rename would misuse or that would fail only after the run: a pipe
+# (swapped for a regular file before), a name whose temporary "<name>.partial-<pid>" is too long.
+mkfifo pipe.h5
+expect 2 "cannot write output 'pipe.h5': it exists and is not a regular file" -- "$FALLENS" run small.yaml -o pipe.h5
+[ -p pipe.h5 ] || fail "the pipe was replaced"
+long=$(printf 'n%.0s' {1..245}).h5
+expect 2 "cannot write output '$long': the name is too long for the file system (with the temporary suffix '.partial-<pid>')" -- "$FALLENS" run small.yaml -o "$long"
+# The checkpoint directory OUT.h5.d: a plain file there, or a directory of other files, is named
+# as such (both used to be reported as another ensemble's checkpoints); an empty one is used.
+touch cp.h5.d
+expect 2 "'cp.h5.d' is not a directory, but fallens keeps the runs of an unfinished ensemble there: remove it or choose another output" -- "$FALLENS" ens.yaml -o cp.h5
+rm cp.h5.d && mkdir cp.h5.d && touch cp.h5.d/notes.txt
+expect 2 "'cp.h5.d' holds files that are not an ensemble's checkpoints (it has no fingerprint): remove it or choose another output" -- "$FALLENS" ens.yaml -o cp.h5 --resume
+rm cp.h5.d/notes.txt
+expect 0 "wrote cp.h5 (2 of 2 runs)" -- "$FALLENS" ens.yaml -o cp.h5
+[ ! -e cp.h5.d ] || fail "the checkpoint directory was left after a complete ensemble"
+# fallens merge takes a run group's name as its index in the plan: a name that is not one is
+# refused (it used to give "fallens: stoll", or, beyond the plan, count as a run).
+expect 0 "wrote sh1.h5 (1 of 1 runs)" -- "$FALLENS" ens.yaml --shard 1/2 -o sh1.h5
+for bad in 999999 x1; do
+  cp sh1.h5 bad.h5
+  "$PY" -c "import h5py, sys; f = h5py.File('bad.h5', 'a'); f.move('/runs/000001', '/runs/' + sys.argv[1])" "$bad"
+  expect 2 "'bad.h5': /runs/$bad is not a run of its ensemble (runs are 000000 to 000001)" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
+done
+[ ! -e m.h5 ] || fail "a refused merge wrote m.h5"
+# A full disk: the run, a checkpoint and a merge each fail with the OS reason, exit 2, and leave
+# no partial file (HDF5 1.10 used to crash on the half-written file at exit, and inside H5Ocopy
+# when a merge ran out of room). Needs a tmpfs, which root can mount here.
+mkdir tiny
+if mount -t tmpfs -o size=16k tmpfs tiny 2>/dev/null; then
+  trap 'umount "$W/tiny" 2>/dev/null || true; rm -rf "$W"' EXIT
+  set +e
+  "$FALLENS" run small.yaml -q -o tiny/full.h5 >out.txt 2>err.txt
+  got=$?
+  set -e
+  [ "$got" -eq 2 ] || fail "run onto a full disk: exit $got: $(cat out.txt err.txt)"
+  grep -qx "fallens: h5: cannot .*'tiny/full.h5.partial-[0-9]*': No space left on device" err.txt \
+    || fail "run onto a full disk said: $(cat err.txt)"
+  [ -z "$(ls -A tiny)" ] || fail "run onto a full disk left: $(ls -A tiny)"
+  set +e
+  "$FALLENS" ens.yaml -o tiny/ens.h5 >out.txt 2>err.txt
+  got=$?
+  set -e
+  [ "$got" -eq 2 ] || fail "ensemble onto a full disk: exit $got: $(cat out.txt err.txt)"
+  grep -qx "fallens: cannot write checkpoint 'tiny/ens.h5.d/run-00000[01].h5.partial': No space left on device" err.txt \
+    || fail "ensemble onto a full disk said: $(cat err.txt)"
+  grep -qx "fallens: the runs that had finished are kept in 'tiny/ens.h5.d': resume with --resume" err.txt \
+    || fail "ensemble onto a full disk did not say where its runs are: $(cat err.txt)"
+  [ -z "$(find tiny -name '*.partial*')" ] && [ ! -e tiny/ens.h5 ] || fail "ensemble onto a full disk left: $(find tiny)"
+  rm -rf tiny/ens.h5.d
+  set +e
+  "$FALLENS" merge tiny/m.h5 sh.h5 sh1.h5 >out.txt 2>err.txt
+  got=$?
+  set -e
+  [ "$got" -eq 2 ] || fail "merge onto a full disk: exit $got: $(cat out.txt err.txt)"
+  grep -qx "fallens: cannot write output 'tiny/m.h5': it needs about 1.[0-9] MB and 'tiny' has 0.0 MB free" err.txt \
+    || fail "merge onto a full disk said: $(cat err.txt)"
+  [ -z "$(ls -A tiny)" ] || fail "merge onto a full disk left: $(ls -A tiny)"
+  umount tiny
+else
+  echo "skip: the full-disk cases (cannot mount a tmpfs here)"
+fi
 echo "ALL OK"
