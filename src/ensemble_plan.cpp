@@ -4,7 +4,9 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "fallens/config_error.hpp"
@@ -48,6 +50,8 @@ struct Dimension {
   std::string key;                  // the scene key, or "aspect_ratio"
   Item key_item, values_item;       // where errors about the dimension point (key: sweeps only)
   std::vector<std::string> texts;   // per value: its label, or the value as one line of YAML
+  std::vector<Item> text_items;     // per value: where its text is written
+  bool labelled = false;            // the texts are labels
   std::vector<Setting> values;      // sweep values
   std::vector<double> aspect;       // aspect_ratio values
   std::vector<int> aspect_lines;
@@ -95,7 +99,7 @@ bool valid_key(const std::string& key) {
 
 std::string checked_key(const Reader& r, const Item& at, const std::string& key) {
   if (!valid_key(key))
-    r.fail(at, "must be a dotted scene key such as contacts.mu_w, got '" + key + "'");
+    r.fail(at, "must be a dotted scene key such as contacts.mu_w, got '" + detail::shown(key) + "'");
   if (key == "protocol.seed") r.fail(at, "the seed is set by 'seeds'; vary it there");
   return key;
 }
@@ -105,11 +109,31 @@ bool covers(const std::string& outer, const std::string& key) {
   return key == outer || (key.starts_with(outer) && key[outer.size()] == '.');
 }
 
+// Whether setting `later` wipes out what was set at `earlier`: it covers it, or it is another
+// spelling of the same quantity, which setting drops (width_d after width).
+bool replaces(const std::string& later, const std::string& earlier) {
+  return covers(later, earlier) || detail::same_quantity(later, earlier);
+}
+
 // Keys the aspect ratio derives, and the keys that would fight over them.
 bool conflicts_with_aspect(const std::string& key, AspectAt at) {
   if (at == AspectAt::kFixedWidth)
     return key == "particles" || key == "particles.count" || key == "particles.layers";
   return key == "width" || key == "width_d";
+}
+
+// The entries of `set` apply in the order written, but a mapping's order is no meaning a reader
+// sees: so no entry may wipe out another (contacts after contacts.eps, width after width_d),
+// nor lie inside one (contacts.eps after contacts), which would refine it by that order alone.
+void require_apart_from_set(const Reader& r, const Item& entry, const std::string& key,
+                            const std::vector<Setting>& earlier) {
+  for (const auto& other : earlier) {
+    const std::string where = "'" + other.key + "', set on line " + std::to_string(other.line);
+    if (detail::same_quantity(key, other.key))
+      r.fail(entry, "sets the same quantity as " + where + "; give only one of them");
+    if (covers(key, other.key)) r.fail(entry, "would replace " + where + "; set each value once");
+    if (covers(other.key, key)) r.fail(entry, "lies inside " + where + "; set each value once");
+  }
 }
 
 std::vector<uint64_t> read_seeds(const Reader& r, const Item& item) {
@@ -135,8 +159,22 @@ std::vector<uint64_t> read_seeds(const Reader& r, const Item& item) {
             "must be in [1, " + std::to_string(kMaxRuns) + "]");
   const Item* base_item = f.get("base");
   const uint64_t base = base_item ? r.unsigned_integer(*base_item) : 1;
+  // Past 2^64-1 the seeds would wrap around to 0, 1, ...; only a given base can get there.
+  const uint64_t highest_base = std::numeric_limits<uint64_t>::max() - static_cast<uint64_t>(count - 1);
+  if (base_item)
+    r.require(*base_item, base <= highest_base,
+              "must be <= " + std::to_string(highest_base) + " for " + std::to_string(count) +
+                  " seeds (the last, base + count - 1, must not pass 2^64-1)");
   for (int64_t k = 0; k < count; ++k) seeds.push_back(base + static_cast<uint64_t>(k));
   return seeds;
+}
+
+// The output stores the points' labels one per line and reads them back on --resume, so a
+// label (or a value shown as one) must be one line.
+void require_one_line(const Reader& r, const Item& at, const std::string& text) {
+  if (text.find_first_of("\n\r") != std::string::npos)
+    r.fail(at, "must be one line (the output lists the points' labels one per line), got '" +
+                   detail::shown(text) + "'");
 }
 
 Dimension read_aspect(const Reader& r, const Item& item) {
@@ -154,12 +192,14 @@ Dimension read_aspect(const Reader& r, const Item& item) {
     dim.aspect.push_back(value);
     dim.aspect_lines.push_back(r.line(e));
     dim.texts.push_back(e.value.Scalar());
+    dim.text_items.push_back(e);
   }
   if (dim.aspect.empty()) r.fail(*values, "must list at least one value");
   if (const Item* at = f.get("at")) {
     const std::string name = r.string(*at);
     if (name == "fixed_count") dim.at = AspectAt::kFixedCount;
-    else if (name != "fixed_width") r.fail(*at, "must be fixed_width or fixed_count, got '" + name + "'");
+    else if (name != "fixed_width")
+      r.fail(*at, "must be fixed_width or fixed_count, got '" + detail::shown(name) + "'");
   }
   return dim;
 }
@@ -180,6 +220,7 @@ Dimension read_sweep_entry(const Reader& r, const Item& entry, size_t index) {
     dim.values.push_back({dim.key, r.line(elements[k]),
                           {"sweep", std::to_string(index), "values", std::to_string(k)}});
     dim.texts.push_back(detail::compact_yaml(elements[k].value));
+    dim.text_items.push_back(elements[k]);
   }
   if (const Item* labels = f.get("labels")) {
     const auto names = r.elements(*labels);
@@ -187,7 +228,10 @@ Dimension read_sweep_entry(const Reader& r, const Item& entry, size_t index) {
       r.fail(*labels, "needs one label per value (" + std::to_string(elements.size()) + "), got " +
                           std::to_string(names.size()));
     for (size_t k = 0; k < names.size(); ++k) dim.texts[k] = r.string(names[k]);
+    dim.text_items = names;
+    dim.labelled = true;
   }
+  for (size_t k = 0; k < dim.texts.size(); ++k) require_one_line(r, dim.text_items[k], dim.texts[k]);
   return dim;
 }
 
@@ -202,6 +246,37 @@ std::vector<size_t> point_indices(const std::vector<Dimension>& dims, int64_t po
     rest = zip ? rest : rest / n;
   }
   return at;
+}
+
+// "key=text, " per dimension: what names the point in the plan, the run labels and the output.
+std::string point_label(const std::vector<Dimension>& dims, const std::vector<size_t>& at,
+                        bool for_message = false) {
+  std::string label;
+  for (size_t k = 0; k < dims.size(); ++k)
+    label += dims[k].key + "=" + (for_message ? detail::shown(dims[k].texts[at[k]]) : dims[k].texts[at[k]]) + ", ";
+  return label;
+}
+
+// Points are known by their labels: in the plan, the runs' labels, the summary and the output's
+// point labels. Two points of one label (a label or a value given twice in a product) could
+// not be told apart there; the first text that makes a point repeat an earlier one is named.
+void require_distinct_points(const Reader& r, const std::vector<Dimension>& dims, int64_t points,
+                             bool zip) {
+  std::unordered_map<std::string, int64_t> seen;
+  for (int64_t point = 0; point < points; ++point) {
+    const auto at = point_indices(dims, point, zip);
+    const auto [first, fresh] = seen.emplace(point_label(dims, at), point);
+    if (fresh) continue;
+    const auto earlier = point_indices(dims, first->second, zip);
+    size_t k = 0;
+    while (at[k] == earlier[k]) ++k;  // two points differ in some index
+    std::string label = point_label(dims, at, true);
+    label.resize(label.size() - 2);
+    r.fail(dims[k].text_items[at[k]],
+           "repeats '" + detail::shown(dims[k].texts[at[k]]) + "', so points " +
+               std::to_string(first->second) + " and " + std::to_string(point) + " would both be '" +
+               label + "'; give each point its own " + (dims[k].labelled ? "label" : "value"));
+  }
 }
 
 // The width n s d whose aspect ratio is closest to `target` for the scene's particle count.
@@ -277,9 +352,10 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   plan.source = source_name;
   plan.yaml_text = text;
   plan.name = std::filesystem::path(source_name).stem().string();
-  if (const Item* i = f.get("name")) {
-    plan.name = r.string(*i);
-    if (plan.name.empty()) r.fail(*i, "must not be empty");
+  const Item* name_item = f.get("name");
+  if (name_item) {
+    plan.name = r.string(*name_item);
+    if (plan.name.empty()) r.fail(*name_item, "must not be empty");
   }
 
   Expansion e;
@@ -316,7 +392,11 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
         if (other.key == "aspect_ratio" && conflicts_with_aspect(dim.key, other.at))
           r.fail(dim.key_item,
                  "'" + dim.key + "' is what aspect_ratio sets; sweep one or the other");
-        // Sweeps apply in order, so a wider key after a narrower one would wipe it out.
+        // Sweeps apply in order, so a wider key after a narrower one would wipe it out, and
+        // so would another spelling of the same quantity.
+        if (other.key != "aspect_ratio" && detail::same_quantity(dim.key, other.key))
+          r.fail(dim.key_item, "'" + dim.key + "' and the swept '" + other.key +
+                                   "' are the same quantity; sweep one of them");
         if (other.key != "aspect_ratio" && covers(dim.key, other.key))
           r.fail(dim.key_item, "'" + dim.key + "' would replace the swept '" + other.key +
                                    "'; list the wider key first");
@@ -328,9 +408,10 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   if (const Item* set = f.get("set")) {
     for (const auto& entry : r.any_entries(*set)) {
       const std::string key = checked_key(r, entry, entry.key.Scalar());
+      require_apart_from_set(r, entry, key, e.set);
       // `set` applies before the sweeps: a swept key at or around it would replace it.
       for (const auto& dim : e.dims)
-        if ((dim.key != "aspect_ratio" && covers(dim.key, key)) ||
+        if ((dim.key != "aspect_ratio" && replaces(dim.key, key)) ||
             (dim.key == "aspect_ratio" && conflicts_with_aspect(key, dim.at)))
           r.fail(entry, "'" + key + "' is also set by the sweep of '" + dim.key + "'");
       e.set.push_back({key, r.line(entry), {"set", key}});
@@ -341,7 +422,8 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   if (const Item* combine = f.get("combine")) {
     const std::string how = r.string(*combine);
     zip = how == "zip";
-    if (!zip && how != "product") r.fail(*combine, "must be product or zip, got '" + how + "'");
+    if (!zip && how != "product")
+      r.fail(*combine, "must be product or zip, got '" + detail::shown(how) + "'");
   }
   plan.points = 1;
   for (size_t k = 0; k < e.dims.size(); ++k) {
@@ -355,6 +437,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
     plan.points = zip ? n : plan.points * n;
     plan.sweep_keys.push_back(e.dims[k].key);
   }
+  require_distinct_points(r, e.dims, plan.points, zip);
   plan.seeds_per_point = e.seeds.empty() ? 1 : static_cast<int64_t>(e.seeds.size());
   if (plan.points * plan.seeds_per_point > kMaxRuns)
     r.fail(root, "expands to " + std::to_string(plan.points * plan.seeds_per_point) +
@@ -370,23 +453,25 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
     // The runner stops a point once the standard error of the mean of this headline quantity
     // reaches the value; only these two are headline numbers of every run.
     if (plan.target->quantity != "gamma" && plan.target->quantity != "K_mu_w")
-      r.fail(*quantity, "must be gamma or K_mu_w, got '" + plan.target->quantity + "'");
+      r.fail(*quantity, "must be gamma or K_mu_w, got '" + detail::shown(plan.target->quantity) + "'");
   }
   plan.output = plan.name + ".h5";
   if (const Item* output = f.get("output")) {
     plan.output = r.string(*output);
     if (plan.output.empty()) r.fail(*output, "must not be empty");
+  } else if (name_item && plan.name.find('/') != std::string::npos) {
+    // The default output is NAME.h5 in the working directory; a name must not make it a path.
+    r.fail(*name_item, "must not contain '/' when it names the output (NAME.h5 in the working "
+                       "directory); give output: for a file elsewhere");
   }
 
   const Expander expand(e);
   for (int64_t point = 0; point < plan.points; ++point) {
     const auto at = point_indices(e.dims, point, zip);
     std::vector<std::pair<std::string, std::string>> values;
-    std::string point_label;
-    for (size_t k = 0; k < e.dims.size(); ++k) {
-      values.emplace_back(e.dims[k].key, e.dims[k].texts[at[k]]);
-      point_label += e.dims[k].key + "=" + e.dims[k].texts[at[k]] + ", ";
-    }
+    for (size_t k = 0; k < e.dims.size(); ++k) values.emplace_back(e.dims[k].key, e.dims[k].texts[at[k]]);
+    const std::string label = point_label(e.dims, at);
+    const std::string shown_label = point_label(e.dims, at, true);  // long values cut short
     for (int64_t s = 0; s < plan.seeds_per_point; ++s) {
       PlannedRun run;
       run.index = point * plan.seeds_per_point + s;
@@ -395,11 +480,11 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       const std::optional<uint64_t> seed =
           e.seeds.empty() ? std::nullopt : std::optional(e.seeds[static_cast<size_t>(s)]);
       // The label needs the seed, which an unseeded ensemble only knows from the scene.
-      const std::string context = " (run " + std::to_string(run.index) + ": " + point_label +
+      const std::string context = " (run " + std::to_string(run.index) + ": " + shown_label +
                                   (seed ? "seed=" + std::to_string(*seed) : "base seed") + ")";
       run.scene = expand.scene(at, seed, context);
       run.seed = run.scene.protocol.seed;
-      run.label = point_label + "seed=" + std::to_string(run.seed);
+      run.label = label + "seed=" + std::to_string(run.seed);
       run.scene_yaml = scene_to_yaml(run.scene);
       run.expected_cost = static_cast<double>(run.scene.particles.count) *
                           (run.scene.protocol.t_relax + run.scene.protocol.t_end);

@@ -1,5 +1,6 @@
 #include "fallens/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "fallens/collision_rule.hpp"
@@ -31,5 +32,33 @@ double initial_pile_height(const Scene& scene) {
 }
 
 double initial_aspect_ratio(const Scene& scene) { return initial_pile_height(scene) / scene.width; }
+
+WallSpan wall_span(const Scene& scene) {
+  const double t = std::max(scene.protocol.t_end, 0.0);
+  // A particle leaving the lattice downwards at v0 in free fall is as deep as any can be; a
+  // piston that stays keeps every particle above its top.
+  const double lo = scene.protocol.remove_piston
+                        ? -(0.5 * scene.gravity * t * t + scene.protocol.v0 * t)
+                        : 0.0;
+  return {lo, initial_pile_height(scene) + 10.0 * scene.particles.diameter};
+}
+
+WallSegments wall_segments(const Scene& scene, double segment_layers) {
+  const double d = scene.particles.diameter, a = 0.5 * d;
+  const double s = scene.protocol.lattice_spacing * d;
+  const double row_height = lattice_row_height(scene);
+  const auto layers = lattice_layers(scene.width, d, scene.protocol.lattice_spacing, scene.particles.count);
+  const double lattice_top = a + 0.5 * (s - d) + static_cast<double>(std::max<int64_t>(layers - 1, 0)) * row_height + a;
+  const double lowest = wall_span(scene).lo - d;
+  WallSegments w;
+  w.height = segment_layers * row_height;
+  if (!(w.height > 0.0)) return w;
+  const double k_lo = std::floor(lowest / w.height), k_hi = std::ceil((lattice_top + d) / w.height);
+  w.bottom = k_lo * w.height;
+  // A fall of astronomical depth (or an infinite one) must not overflow the cast.
+  const double count = k_hi - k_lo;
+  w.count = count < static_cast<double>(kMaxWallSegments) ? static_cast<size_t>(count) : kMaxWallSegments;
+  return w;
+}
 
 }  // namespace fallens

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 
@@ -11,15 +12,6 @@
 #include "yaml_reader.hpp"
 
 namespace fallens {
-
-WallSpan wall_span(const Scene& scene) {
-  const double t = scene.protocol.t_end;
-  // A particle leaving the lattice downwards at v0 in free fall is as deep as any can be.
-  const double lo = scene.protocol.remove_piston
-                        ? -(0.5 * scene.gravity * t * t + scene.protocol.v0 * t)
-                        : 0.0;
-  return {lo, initial_pile_height(scene) + 10.0 * scene.particles.diameter};
-}
 
 namespace {
 
@@ -219,7 +211,7 @@ void add_segments(const Reader& r, const Item& list, const ContactCoefficients& 
     if (!to) r.fail(e, missing_length("to", true));
     const double lo = from->metres(w.scale), hi = to->metres(w.scale);
     r.require(*to->item, hi > lo,
-              "must be above " + from->item->key.Scalar() + " = " + from->item->value.Scalar());
+              "must be above " + from->item->key.Scalar() + " = " + detail::shown(from->item->value.Scalar()));
     require_on_wall(r, e, lo, hi, w);
     bands.push_back({lo, hi, read_coefficients(f, base, "eps_w", "mu_w", "beta0w")});
   }
@@ -337,6 +329,11 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     const Fields g(r, *i, kPressureKeys);
     m.pressure.enabled = true;
     m.pressure.segment_layers = g.number("segment_layers", m.pressure.segment_layers, Range::kPositive);
+    // Wall contacts happen at the particles' centres, which sit on the lattice rows: segments
+    // lower than a row would alternate between one row's contacts and none.
+    if (const Item* k = g.get("segment_layers"))
+      r.require(*k, m.pressure.segment_layers >= 1.0,
+                "must be >= 1 (a segment lower than a lattice row holds one row's wall contacts or none)");
     m.pressure.window = g.number("window", m.pressure.window, Range::kPositive);
     m.pressure.profile_times = read_times(r, g, "profile_times", m.pressure.profile_times, p);
     // A window reaching before -t_relax would divide its impulse by time never simulated.
@@ -375,6 +372,119 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     m.snapshots.times = read_times(r, g, "times", m.snapshots.times, p);
   }
   return m;
+}
+
+// ---- what the measurements store ----
+
+// Beyond this the measurements of one run would hold more doubles than a run should keep in
+// memory and write: 8e8 bytes, and the run copies its results once more on their way to the file.
+constexpr double kMaxStoredValues = 1e8;
+
+// What one measurement would store, and the key to name when that is too much.
+struct StoredSize {
+  double values;
+  Item at;
+  std::string_view what, advice;
+};
+
+// The entry at a dotted path below `map`, if the document has one there. (Recursion, not a
+// loop: assigning a YAML::Node would overwrite the node it refers to, not rebind it.)
+std::optional<Item> entry_at(const Reader& r, const Item& map, std::string_view path) {
+  if (!map.value.IsMap()) return std::nullopt;  // `measure: all`
+  const size_t dot = std::min(path.find('.'), path.size());
+  for (const Item& e : r.any_entries(map))
+    if (e.key.Scalar() == path.substr(0, dot))
+      return dot == path.size() ? std::optional<Item>(e) : entry_at(r, e, path.substr(dot + 1));
+  return std::nullopt;
+}
+
+// The first of `paths` the document gives: the key that makes a measurement large, or, when
+// only defaults do, the measurement itself. The last path, `measure`, is always there.
+Item blamed(const Reader& r, const Item& root, std::initializer_list<std::string_view> paths) {
+  for (const auto path : paths)
+    if (auto at = entry_at(r, root, path)) return *at;
+  return Item{"measure", YAML::Node(), YAML::Node()};  // not reached: measure is given
+}
+
+// Sample counts as the observers take them: regular times 0, dt, ... up to t_end, series
+// intervals of series_dt covering [0, t_end).
+double regular_samples(double t_end, double dt) { return std::floor(t_end / dt) + 1.0; }
+
+std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Scene& s) {
+  const MeasurementSpec& m = s.measure;
+  const double t_end = s.protocol.t_end;
+  std::vector<StoredSize> out;
+  if (m.pressure.enabled) {
+    const auto segments = static_cast<double>(wall_segments(s, m.pressure.segment_layers).count);
+    const double samples = std::ceil(t_end / m.pressure.series_dt);
+    const auto profiles = static_cast<double>(m.pressure.profile_times.size());
+    // Per wall a series per segment and a profile per time; the total series; the bottoms.
+    const double values = (2.0 * segments + 1.0) * samples + (2.0 * profiles + 1.0) * segments;
+    const bool finer_in_time = samples >= segments;
+    out.push_back({values,
+                   finer_in_time ? blamed(r, root, {"measure.pressure.series_dt", "protocol.t_end",
+                                                    "measure.pressure.segment_layers", "measure.pressure", "measure"})
+                                 : blamed(r, root, {"measure.pressure.segment_layers", "measure.pressure.series_dt",
+                                                    "protocol.t_end", "measure.pressure", "measure"}),
+                   "the wall-pressure series", "raise series_dt or segment_layers, or shorten protocol.t_end"});
+  }
+  if (m.packing.enabled) {
+    const WallSpan span = wall_span(s);  // where the particles can be, up to the flyers
+    const double bins = (span.hi - span.lo) / (m.packing.bin_height * s.particles.diameter) + 2.0;
+    out.push_back({static_cast<double>(m.packing.times.size()) * bins,
+                   blamed(r, root, {"measure.packing.bin_height", "measure.packing.bin_height_d",
+                                    "measure.packing.times", "measure.packing", "measure"}),
+                   "the packing profiles", "raise bin_height or list fewer times"});
+  }
+  // Five columns each (t, h_top, h_bottom, h_cm, v_cm; t and four energies); a block analysis
+  // stores its time, product, residual and at least one block's Gamma.
+  const auto series = [&](bool enabled, double dt, double columns, std::string_view name,
+                          std::string_view what) {
+    if (!enabled) return;
+    const std::string entry = "measure." + std::string(name);
+    out.push_back({columns * regular_samples(t_end, dt),
+                   blamed(r, root, {entry + ".dt", "protocol.t_end", entry, "measure"}), what,
+                   "raise dt or shorten protocol.t_end"});
+  };
+  series(m.top.enabled, m.top.dt, 5.0, "top", "the top-of-pile series");
+  series(m.energy.enabled, m.energy.dt, 5.0, "energy", "the energy series");
+  series(m.cracks.enabled, m.cracks.dt, 4.0, "cracks", "the block analyses");
+  if (m.snapshots.enabled)  // position and velocity (2 each) and spin per particle
+    out.push_back({5.0 * static_cast<double>(s.particles.count) * static_cast<double>(m.snapshots.times.size()),
+                   blamed(r, root, {"measure.snapshots.times", "particles.count", "particles.layers",
+                                    "measure.snapshots", "measure"}),
+                   "the snapshots", "list fewer times, or take fewer particles"});
+  return out;
+}
+
+// Two significant digits, or as many more as it takes not to read as the limit itself.
+std::string values_text(double values) {
+  char buf[32];
+  for (int digits = 2; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, values);
+    if (std::strtod(buf, nullptr) != kMaxStoredValues) break;
+  }
+  return buf;
+}
+
+// Refuses, before any run, a scene whose measurements would exhaust memory (a sampling step of
+// 1e-15 s is a typo, not an experiment), naming the key of the largest one.
+void require_storable(const Reader& r, const Item& root, const Scene& s) {
+  const std::vector<StoredSize> sizes = stored_sizes(r, root, s);
+  double total = 0.0;
+  const StoredSize* largest = nullptr;
+  for (const auto& size : sizes) {
+    total += size.values;
+    if (!largest || !(size.values <= largest->values)) largest = &size;
+  }
+  if (total <= kMaxStoredValues) return;  // also when nothing is measured; NaN fails
+  const std::string limit = " (limit " + detail::format_number(kMaxStoredValues) + "); ";
+  if (!(largest->values <= kMaxStoredValues))
+    r.fail(largest->at, std::string(largest->what) + " would hold " + values_text(largest->values) +
+                            " values" + limit + std::string(largest->advice));
+  r.fail(largest->at, "the measurements would hold " + values_text(total) + " values in all" + limit +
+                          "the most, " + values_text(largest->values) + ", in " + std::string(largest->what) +
+                          ": " + std::string(largest->advice));
 }
 
 // Geometry and protocol come first: counts given as layers and heights given in h0 depend
@@ -420,6 +530,9 @@ Scene read_geometry(const Reader& r, const Fields& top) {
     } else {
       r.require(*i, n <= kMaxLayers, "must be <= " + std::to_string(kMaxLayers));
       s.particles.count = lattice_count(s.width, d, p.lattice_spacing, n);
+      if (s.particles.count > kMaxParticles)
+        r.fail(*i, "gives " + std::to_string(s.particles.count) + " particles, more than the " +
+                       std::to_string(kMaxParticles) + " count allows");
     }
   }
   return s;
@@ -472,7 +585,10 @@ Scene parse_scene_node(const YAML::Node& root, const Sources& sources) {
     r.require(*i, st.max_events >= 0, "must be >= 0");
   }
 
-  if (const Item* i = top.get("measure")) s.measure = read_measure(r, *i, p, scale);
+  if (const Item* i = top.get("measure")) {
+    s.measure = read_measure(r, *i, p, scale);
+    require_storable(r, Item{"", YAML::Node(), root}, s);
+  }
   return s;
 }
 
@@ -486,6 +602,16 @@ static std::vector<std::string> spellings(const std::string& key) {
       break;
     }
   return {stem, stem + "_d", stem + "_h0"};
+}
+
+bool same_quantity(const std::string& a, const std::string& b) {
+  const size_t dot_a = a.rfind('.'), dot_b = b.rfind('.');
+  const std::string parent_a = dot_a == std::string::npos ? "" : a.substr(0, dot_a);
+  const std::string parent_b = dot_b == std::string::npos ? "" : b.substr(0, dot_b);
+  if (a == b || parent_a != parent_b) return false;
+  const auto others = spellings(dot_a == std::string::npos ? a : a.substr(dot_a + 1));
+  const std::string last_b = dot_b == std::string::npos ? b : b.substr(dot_b + 1);
+  return std::find(others.begin(), others.end(), last_b) != others.end();
 }
 
 void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::Node& value) {

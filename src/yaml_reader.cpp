@@ -1,6 +1,7 @@
 #include "yaml_reader.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -24,7 +25,46 @@ std::string describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
   if (node.IsSequence()) return "a list";
   if (node.IsMap()) return "a mapping";
-  return "'" + node.Scalar() + "'";
+  return "'" + shown(node.Scalar()) + "'";
+}
+
+// The length of the well-formed UTF-8 sequence of two to four bytes at `at`, 0 if there is none:
+// enough to keep names such as "μ_w" readable and tell them from binary bytes.
+static size_t utf8_sequence(std::string_view text, size_t at) {
+  const auto lead = static_cast<unsigned char>(text[at]);
+  const size_t n = lead < 0xC2 ? 0 : lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : lead < 0xF5 ? 4 : 0;
+  if (n == 0 || at + n > text.size()) return 0;
+  for (size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(text[at + k]) & 0xC0) != 0x80) return 0;
+  return n;
+}
+
+static std::string escaped(unsigned char byte) {
+  if (byte == '\n') return "\\n";
+  if (byte == '\t') return "\\t";
+  if (byte == '\r') return "\\r";
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned>(byte));
+  return buf;
+}
+
+std::string shown(std::string_view text) {
+  std::string out;
+  size_t characters = 0;
+  for (size_t k = 0; k < text.size(); ++characters) {
+    if (characters == kShownLength) return out + "...";
+    const auto byte = static_cast<unsigned char>(text[k]);
+    if (byte >= 0x20 && byte < 0x7F) {
+      out += text[k++];
+    } else if (const size_t n = utf8_sequence(text, k); n > 0) {
+      out.append(text, k, n);
+      k += n;
+    } else {
+      out += escaped(byte);
+      ++k;
+    }
+  }
+  return out;
 }
 
 std::string format_number(double value) {
@@ -40,12 +80,34 @@ std::string compact_yaml(const YAML::Node& node) {
   return out.c_str();
 }
 
+// The 1-based line of the "---" that opens the document whose content yaml-cpp places on
+// 0-based line `mark` (an empty document's mark is the line after its marker).
+static int document_start_line(const std::string& text, int mark) {
+  std::vector<size_t> starts{0};
+  for (size_t k = 0; k < text.size(); ++k)
+    if (text[k] == '\n' && k + 1 < text.size()) starts.push_back(k + 1);
+  const auto marker = [&](int line, std::string_view word) {
+    const std::string_view rest = std::string_view(text).substr(starts[static_cast<size_t>(line)]);
+    return rest.starts_with(word) && (rest.size() == 3 || std::isspace(static_cast<unsigned char>(rest[3])));
+  };
+  for (int line = std::min(mark, static_cast<int>(starts.size()) - 1); line >= 0; --line) {
+    if (marker(line, "---")) return line + 1;
+    if (marker(line, "...")) break;  // a bare document after an end marker
+  }
+  return mark + 1;
+}
+
 YAML::Node load_yaml(const std::string& text, const std::string& file) {
+  std::vector<YAML::Node> documents;
   try {
-    return YAML::Load(text);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line + 1, "syntax", e.msg);
   }
+  if (documents.size() > 1)
+    throw ConfigError(file, document_start_line(text, documents[1].Mark().line), "syntax",
+                      "a second YAML document starts here; a file holds one");
+  return documents.empty() ? YAML::Node() : documents.front();
 }
 
 std::string read_text_file(const std::string& path, std::string_view kind,
@@ -83,36 +145,48 @@ const Substitution* Reader::substitution(const std::string& path) const {
   return best;
 }
 
-const std::string& Reader::file(const std::string& path) const {
-  const Substitution* s = substitution(path);
-  return s ? s->file : sources_.file;
-}
-
 static int mark_line(const YAML::Node& node) {
   return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+}
+
+const Substitution* Reader::origin(const Item& at) const {
+  const Substitution* s = substitution(at.path);
+  if (s && s->path == at.path) return s;
+  // A node with no position that no substitution put there was created on the way down to a
+  // deeper one (set measure.top.dt.value made the mapping measure.top.dt): the first
+  // substitution below it made it, and its file and line are where the mistake is.
+  if (mark_line(at.key) == 0 && mark_line(at.value) == 0)
+    for (const auto& below : sources_.substitutions)
+      if (below.path.size() > at.path.size() && under(below.path, at.path)) return &below;
+  return s;
+}
+
+const std::string& Reader::file(const Item& at) const {
+  const Substitution* s = origin(at);
+  return s ? s->file : sources_.file;
 }
 
 int Reader::line(const Item& at) const {
   // The key's line is where a reader looks (a block mapping's own mark is its first child);
   // but the key of a substituted value may belong to the base document, so there only the
   // value's position counts, or the substitution's when the value was computed.
-  if (const Substitution* s = substitution(at.path); s && s->path == at.path) {
+  const Substitution* s = origin(at);
+  if (s && s->path == at.path) {
     const int line = mark_line(at.value);
     return line > 0 ? line : s->line;
   }
   if (const int line = mark_line(at.key); line > 0) return line;
   if (const int line = mark_line(at.value); line > 0) return line;
-  const Substitution* s = substitution(at.path);
   return s ? s->line : 0;
 }
 
 void Reader::fail(const Item& at, const std::string& reason) const {
-  throw ConfigError(file(at.path), line(at), at.path.empty() ? sources_.root_label : at.path,
+  throw ConfigError(file(at), line(at), at.path.empty() ? sources_.root_label : shown(at.path),
                     reason + sources_.context);
 }
 
 void Reader::require(const Item& at, bool ok, std::string_view requirement) const {
-  if (!ok) fail(at, std::string(requirement) + ", got " + at.value.Scalar());
+  if (!ok) fail(at, std::string(requirement) + ", got " + shown(at.value.Scalar()));
 }
 
 // Edit distance, for "did you mean": keys are short, so the quadratic table is fine.

@@ -4,6 +4,7 @@
 // ConfigError that names the file, the 1-based line and the dotted key path of the value.
 #include <yaml-cpp/yaml.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <initializer_list>
 #include <span>
@@ -17,7 +18,8 @@ namespace fallens::detail {
 
 // A subtree put into a document from elsewhere (an ensemble's sweep value or seed). Errors at
 // or below `path` name `file`; `line` stands in where the substituted node has no position
-// (values the ensemble computes, such as the seed).
+// (values the ensemble computes, such as the seed), and for the mappings that setting `path`
+// created on the way down (a key set deeper than the scene goes: measure.top.dt.value).
 struct Substitution {
   std::string path;
   std::string file;
@@ -69,7 +71,8 @@ class Reader {
 
  private:
   [[nodiscard]] const Substitution* substitution(const std::string& path) const;
-  [[nodiscard]] const std::string& file(const std::string& path) const;
+  [[nodiscard]] const Substitution* origin(const Item& at) const;
+  [[nodiscard]] const std::string& file(const Item& at) const;
   [[nodiscard]] std::vector<Item> checked_entries(
       const Item& map, const std::span<const std::string_view>* allowed) const;
   Sources sources_;
@@ -97,12 +100,17 @@ class Fields {
 
 // How an unexpected value is quoted in a message: 'abc', a list, a mapping, nothing.
 [[nodiscard]] std::string describe(const YAML::Node& node);
+// Text from a file as a message may echo it: bytes that are neither printable ASCII nor UTF-8
+// escaped (\n, \t, \xNN), cut after kShownLength characters with "...".
+inline constexpr size_t kShownLength = 60;
+[[nodiscard]] std::string shown(std::string_view text);
 // The shortest decimal text that reads back as the same double.
 [[nodiscard]] std::string format_number(double value);
 // The value as one line of YAML (scalars as written, collections in flow style).
 [[nodiscard]] std::string compact_yaml(const YAML::Node& node);
 
-// Parses YAML text; a syntax error becomes ConfigError(file, line, "syntax", message).
+// Parses YAML text; a syntax error becomes ConfigError(file, line, "syntax", message), and so
+// does a second document (yaml-cpp's Load would silently drop it).
 [[nodiscard]] YAML::Node load_yaml(const std::string& text, const std::string& file);
 // The whole content of `path`. If it cannot be read: ConfigError(error_file, error_line,
 // error_key, "cannot open KIND file 'PATH': REASON").
@@ -122,5 +130,8 @@ class Fields {
 // spellings of the same quantity are dropped (width for width_d, count for layers), so that a
 // substituted value replaces the base's whatever unit either uses.
 void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::Node& value);
+// Whether two dotted scene keys are other spellings of one quantity (width and width_d,
+// particles.count and particles.layers), of which set_scene_value keeps only the last set.
+[[nodiscard]] bool same_quantity(const std::string& a, const std::string& b);
 
 }  // namespace fallens::detail

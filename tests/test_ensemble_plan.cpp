@@ -301,6 +301,84 @@ TEST(EnsemblePlan, EnsembleLevelErrors) {
   }
 }
 
+TEST(EnsemblePlan, AKeySetDeeperThanAValueNamesTheEnsembleLineAndKey) {
+  // The mapping measure.top.dt that setting measure.top.dt.value creates has no line of its
+  // own: the error points at the set entry that made it, not at the base scene as a whole.
+  EXPECT_EQ(error_of(kTiny + "set:\n  measure.top.dt.value: 0.001\n"),
+            "ens.yaml:6: measure.top.dt: must be a number, got a mapping (run 0: base seed)");
+  const std::string dir = kSource + "/tests/data";
+  EXPECT_EQ(error_of("scene_file: scene-full.yaml\nsweep: [{key: walls.right.segments.x, values: [1]}]\n", dir),
+            "ens.yaml:2: walls.right.segments: must be a list, got a mapping (run 0: "
+            "walls.right.segments.x=1, base seed)");
+  EXPECT_EQ(error_of("scene_file: scene-full.yaml\nset:\n  measure.top.rate.value: 1\n", dir),
+            "ens.yaml:3: measure.top.rate: unknown key; allowed keys: dt (run 0: base seed)");
+}
+
+TEST(EnsemblePlan, SetEntriesMayNotWipeEachOtherOut) {
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps: 0.5\n  contacts: {mu: 0.1}\n"),
+            "ens.yaml:7: set.contacts: would replace 'contacts.eps', set on line 6; set each value once");
+  // The other order would work, but only by the order of a mapping's keys.
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts: {mu: 0.1}\n  contacts.eps: 0.5\n"),
+            "ens.yaml:7: set.contacts.eps: lies inside 'contacts', set on line 6; set each value once");
+  // As in a scene file ("give only one of width, width_d"): setting one spelling drops the other.
+  EXPECT_EQ(error_of(kTiny + "set:\n  width_d: 10\n  width: 0.009\n"),
+            "ens.yaml:7: set.width: sets the same quantity as 'width_d', set on line 6; give only one of them");
+  EXPECT_EQ(error_of(kTiny + "set:\n  particles.layers: 3\n  particles.count: 5\n"),
+            "ens.yaml:7: set.particles.count: sets the same quantity as 'particles.layers', set on line 6; "
+            "give only one of them");
+  EXPECT_EQ(error_of(kTiny + "set: {width: 0.02}\nsweep: [{key: width_d, values: [12]}]\n"),
+            "ens.yaml:5: set.width: 'width' is also set by the sweep of 'width_d'");
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - {key: particles.count, values: [50]}\n"
+                             "  - {key: particles.layers, values: [3]}\n"),
+            "ens.yaml:7: sweep[1].key: 'particles.layers' and the swept 'particles.count' are the same "
+            "quantity; sweep one of them");
+  // Different quantities side by side are fine.
+  EXPECT_EQ(plan_of(kTiny + "set: {contacts.eps: 0.5, contacts.mu: 0.1, width_d: 12}\n").runs.at(0).scene.pair.eps, 0.5);
+}
+
+TEST(EnsemblePlan, SecondDocumentIsRefused) {
+  EXPECT_EQ(error_of(kTiny + "---\nname: other\n"),
+            "ens.yaml:5: syntax: a second YAML document starts here; a file holds one");
+}
+
+TEST(EnsemblePlan, SeedRangeMayNotPassTheLargestSeed) {
+  EXPECT_EQ(error_of(kTiny + "seeds: {count: 3, base: 18446744073709551615}\n"),
+            "ens.yaml:5: seeds.base: must be <= 18446744073709551613 for 3 seeds (the last, base + "
+            "count - 1, must not pass 2^64-1), got 18446744073709551615");
+  const EnsemblePlan plan = plan_of(kTiny + "seeds: {count: 3, base: 18446744073709551613}\n");
+  EXPECT_EQ(plan.runs.back().seed, 18446744073709551615u);
+}
+
+TEST(EnsemblePlan, PointsNeedNamesOfTheirOwn) {
+  EXPECT_EQ(error_of(kTiny + "sweep: [{key: walls, values: [{}, {mu_w: 2}], labels: [a, a]}]\n"),
+            "ens.yaml:5: sweep[0].labels[1]: repeats 'a', so points 0 and 1 would both be 'walls=a'; "
+            "give each point its own label");
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - {key: contacts.mu, values: [0.1, 0.2]}\n"
+                             "  - {key: gravity, values: [1, 2, 1]}\n"),
+            "ens.yaml:7: sweep[1].values[2]: repeats '1', so points 0 and 2 would both be "
+            "'contacts.mu=0.1, gravity=1'; give each point its own value");
+  EXPECT_EQ(error_of(kTiny + "sweep: [{key: walls, values: [{}], labels: [\"a\\nb\"]}]\n"),
+            "ens.yaml:5: sweep[0].labels[0]: must be one line (the output lists the points' labels one "
+            "per line), got 'a\\nb'");
+  // zip may repeat a value in one list as long as the points differ.
+  EXPECT_EQ(plan_of(kTiny + "combine: zip\nsweep:\n  - {key: contacts.mu, values: [0.1, 0.1]}\n"
+                            "  - {key: gravity, values: [1, 2]}\n").points, 2);
+}
+
+TEST(EnsemblePlan, NameWithASlashIsNoDefaultOutput) {
+  EXPECT_EQ(error_of("name: \"wall/roughness v2\"\n" + kTiny),
+            "ens.yaml:1: name: must not contain '/' when it names the output (NAME.h5 in the working "
+            "directory); give output: for a file elsewhere");
+  EXPECT_EQ(plan_of("name: \"wall/roughness v2\"\noutput: v2.h5\n" + kTiny).name, "wall/roughness v2");
+}
+
+TEST(EnsemblePlan, ALongSweptValueIsCutShortInTheMessage) {
+  const std::string word(5'000, 'a');
+  const std::string shown = word.substr(0, 60) + "...";
+  EXPECT_EQ(error_of(kTiny + "sweep: [{key: gravity, values: [" + word + "]}]\n"),
+            "ens.yaml:5: gravity: must be a number, got '" + shown + "' (run 0: gravity=" + shown + ", base seed)");
+}
+
 TEST(EnsemblePlan, TargetOutputAndName) {
   const EnsemblePlan plan =
       parse_ensemble_text(kTiny + "target_standard_error: {quantity: gamma, value: 0.01}\n",

@@ -317,6 +317,25 @@ TEST(SceneYaml, MissingFileIsReportedAtLineZero) {
       ConfigError);
 }
 
+TEST(SceneYaml, ALongValueIsCutShortInTheMessage) {
+  const std::string digits(10'000, '7');
+  EXPECT_EQ(error_of("gravity: x" + digits + "\n"),
+            "bad.yaml:1: gravity: must be a number, got 'x" + digits.substr(0, 59) + "...'");
+  const std::string minus_one = "-1." + std::string(10'000, '0') + "1";  // read as -1
+  EXPECT_EQ(error_of("gravity: " + minus_one + "\n"),
+            "bad.yaml:1: gravity: must be >= 0, got " + minus_one.substr(0, 60) + "...");
+}
+
+// The scene of PressureSeriesOfALongFall with the piston kept: the pile cannot fall, so the
+// pressure segments stop a diameter below the piston and the series is small.
+TEST(SceneYaml, AStayingPistonKeepsTheLongPressureSeriesSmall) {
+  const Scene s = parse_scene_text(
+      "particles: {count: 60}\nwidth_d: 6.06\ncontacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\n"
+      "protocol: {remove_piston: false, t_relax: 0.001, t_end: 2}\nmeasure: {pressure: {}}\n",
+      "a.yaml");
+  EXPECT_EQ(wall_segments(s, s.measure.pressure.segment_layers).count, 4u);
+}
+
 TEST(SceneYaml, EveryShippedSceneLoads) {
   size_t count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kSource + "/scenes")) {
@@ -462,5 +481,45 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ZeroSamplingStep", "measure: {top: {dt: 0}}\n", "bad.yaml:1: measure.top.dt: must be > 0, got 0"},
         BadInput{"BondGap", "measure: {cracks: {bond_gap_d: -0.5}}\n",
                  "bad.yaml:1: measure.cracks.bond_gap_d: must be > 0, got -0.5"},
-        BadInput{"EmptyName", "name: ''\n", "bad.yaml:1: name: must not be empty"}),
+        BadInput{"EmptyName", "name: ''\n", "bad.yaml:1: name: must not be empty"},
+        BadInput{"SecondDocument", "gravity: 9.81\n---\ngravity: 1\n",
+                 "bad.yaml:2: syntax: a second YAML document starts here; a file holds one"},
+        BadInput{"EmptySecondDocument", "gravity: 9.81\n...\n---\n",
+                 "bad.yaml:3: syntax: a second YAML document starts here; a file holds one"},
+        BadInput{"LayersBeyondTheParticleLimit", "particles: {layers: 100000}\nwidth_d: 10000\n",
+                 "bad.yaml:1: particles.layers: gives 990000000 particles, more than the 100000000 "
+                 "count allows"},
+        BadInput{"PressureSegmentBelowOneLayer", "measure:\n  pressure: {segment_layers: 0.5}\n",
+                 "bad.yaml:2: measure.pressure.segment_layers: must be >= 1 (a segment lower than a "
+                 "lattice row holds one row's wall contacts or none), got 0.5"},
+        BadInput{"PressureSeriesTooFine", "measure: {pressure: {series_dt: 1e-15}}\n",
+                 "bad.yaml:1: measure.pressure.series_dt: the wall-pressure series would hold 4.5e+15 "
+                 "values (limit 1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
+        // Free fall over 2 s spans 13,000 d of wall: 2511 segments of 6 rows, 20,000 samples each.
+        BadInput{"PressureSeriesOfALongFall",
+                 "particles: {count: 60}\nwidth_d: 6.06\ncontacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\n"
+                 "protocol: {remove_piston: true, t_relax: 0.001, t_end: 2}\nmeasure: {pressure: {}}\n",
+                 "bad.yaml:4: protocol.t_end: the wall-pressure series would hold 1.005e+08 values "
+                 "(limit 1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
+        BadInput{"TopSeriesTooFine", "measure: {top: {dt: 1e-15}}\n",
+                 "bad.yaml:1: measure.top.dt: the top-of-pile series would hold 5e+14 values (limit "
+                 "1e+08); raise dt or shorten protocol.t_end"},
+        BadInput{"EnergySeriesTooFine", "measure:\n  energy: {dt: 1e-15}\n",
+                 "bad.yaml:2: measure.energy.dt: the energy series would hold 5e+14 values (limit "
+                 "1e+08); raise dt or shorten protocol.t_end"},
+        BadInput{"CrackAnalysesTooFine", "measure: {cracks: {dt: 1e-15}}\n",
+                 "bad.yaml:1: measure.cracks.dt: the block analyses would hold 4e+14 values (limit "
+                 "1e+08); raise dt or shorten protocol.t_end"},
+        BadInput{"PackingBinsTooFine", "measure: {packing: {bin_height_d: 1e-15}}\n",
+                 "bad.yaml:1: measure.packing.bin_height_d: the packing profiles would hold 5.9e+17 "
+                 "values (limit 1e+08); raise bin_height or list fewer times"},
+        BadInput{"SnapshotsOfTooManyParticles", "measure: all\nparticles: {count: 10000000}\n",
+                 "bad.yaml:2: particles.count: the snapshots would hold 2.5e+08 values (limit 1e+08); "
+                 "list fewer times, or take fewer particles"},
+        BadInput{"MeasurementsTooLargeTogether", "measure: {top: {dt: 1e-8}, energy: {dt: 1e-8}}\n",
+                 "bad.yaml:1: measure.top.dt: the measurements would hold 1.0000001e+08 values in all "
+                 "(limit 1e+08); the most, 5e+07, in the top-of-pile series: raise dt or shorten "
+                 "protocol.t_end"},
+        BadInput{"ControlAndNonUtf8BytesEscaped", "gravity: \x01\xfe\x7f \xc2\xb5g\n",
+                 "bad.yaml:1: gravity: must be a number, got '\\x01\\xFE\\x7F \xc2\xb5g'"}),
     [](const testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });

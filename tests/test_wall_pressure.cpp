@@ -49,6 +49,18 @@ TEST(WallSegments, CoverTheFallAndTheInitialPile) {
   EXPECT_LT(frame_top, top + d + w.height);
 }
 
+TEST(WallSegments, StopADiameterBelowAPistonThatStays) {
+  Scene scene;
+  scene.protocol.remove_piston = false;  // the pile cannot fall below the piston top
+  scene.protocol.t_end = 2.0;            // a free fall would span 13,000 d
+  const WallSegments w = wall_segments(scene, 6.0);
+  const double d = scene.particles.diameter;
+  EXPECT_LE(w.bottom, -d);
+  EXPECT_GT(w.bottom, -d - w.height);
+  const double frame_top = w.bottom + static_cast<double>(w.count) * w.height;
+  EXPECT_LT(frame_top, initial_pile_height(scene) + 2.0 * d + w.height);
+}
+
 TEST(WallPressure, KnownImpulseGivesItsPressureInItsSegmentAndWindowOnly) {
   PressureSpec spec;
   spec.profile_times = {0.02, 0.04};

@@ -28,8 +28,14 @@
 // (width_d replaces width, layers replaces count); a sweep value mapping replaces the mapping it
 // lands on (key: walls with value {} gives uniform walls). Keys are set in the order: set, the
 // sweeps as listed, the seed, and last the value aspect_ratio derives from the scene the others
-// leave. A key that a later setting would wipe out (set walls.mu_w, then sweep walls) is an
-// error, as is sweeping a key twice or a key aspect_ratio sets.
+// leave. A key that a later setting would wipe out (set walls.mu_w, then sweep walls; sweep
+// width, then width_d) is an error, as is sweeping a key twice or a key aspect_ratio sets. The
+// entries of `set` may not overlap at all (contacts and contacts.eps, width and width_d): a
+// mapping's order would decide between them.
+//
+// Points are known by their labels (KEY=TEXT per dimension, TEXT a label or the value as YAML),
+// so two points may not share one, and a label is one line. A seed range may not pass 2^64-1.
+// A name that gives the default output NAME.h5 may not contain '/'.
 //
 // aspect_ratio at fixed_width: particles.layers = max(1, round(S0 L / row height)), row height
 // s sqrt(3)/2 d (h0 = layers * row height, see scene_yaml.hpp). At fixed_count: width = n s d

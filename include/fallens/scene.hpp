@@ -1,6 +1,7 @@
 #pragma once
 // A validated scene: plain values describing one experiment (paper II B 3, DESIGN 1).
 // Parsing and validation live at the edge (scene_yaml); the engine only reads this struct.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,5 +66,26 @@ struct Scene {
 [[nodiscard]] double initial_pile_height(const Scene& scene);
 // S0 = h0 / L, the aspect ratio of the continuum model (paper Eq. 7).
 [[nodiscard]] double initial_aspect_ratio(const Scene& scene);
+
+// The part of the walls a friction map may cover (container frame, m): from as deep as a free
+// particle leaving the lattice downwards at v0 falls by t_end, -(g t_end^2/2 + v0 t_end) (0 if
+// the piston stays), to h0 + 10 d.
+struct WallSpan {
+  double lo, hi;
+};
+[[nodiscard]] WallSpan wall_span(const Scene& scene);
+
+// The wall segments the pressure measurement sums over (WallPressure): fixed to the container,
+// edges at multiples of the segment height (segment_layers lattice rows) from the piston top,
+// from a diameter below the span's lowest point to a diameter above the initial lattice top.
+// The same for every run of a scene, so that ensembles can average them segment by segment.
+// Here, not with the observer, so that validation can size the measurement before a run.
+struct WallSegments {
+  double bottom = 0.0;  // m, lower edge of segment 0
+  double height = 0.0;  // m
+  size_t count = 0;     // saturates at kMaxWallSegments (validation refuses far fewer)
+};
+inline constexpr size_t kMaxWallSegments = size_t{1} << 53;
+[[nodiscard]] WallSegments wall_segments(const Scene& scene, double segment_layers);
 
 }  // namespace fallens

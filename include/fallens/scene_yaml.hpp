@@ -72,7 +72,13 @@
 // Measurement times scale with t_end so that the defaults are the paper's for t_end = 0.1 s:
 // packing and snapshot times t_end * {0, 0.2, 0.4, 0.6, 0.8}, pressure profile times
 // t_end * {0.2, 0.4, 0.6, 0.8} and window t_end / 10. Listed times must increase strictly and
-// lie within [-t_relax, t_end].
+// lie within [-t_relax, t_end]. segment_layers is >= 1 (a segment lower than a lattice row
+// would hold one row's contacts or none). What the measurements would store is estimated from
+// the scene before any run (the pressure series over every segment of wall_segments, the
+// packing profiles over the wall span, ...), and more than 1e8 values in all is refused at the
+// key that makes it large. particles.layers may give no more particles than count allows. A
+// file holds one YAML document; values echoed in messages are cut after 60 characters, with
+// bytes that are neither printable ASCII nor UTF-8 escaped.
 //
 // Errors are fallens::ConfigError, what() = "FILE:LINE: KEY: REASON".
 #include <string>
@@ -89,10 +95,6 @@ namespace fallens {
 // unit the Scene stores, wall maps as the segments of their flattened bands.
 [[nodiscard]] std::string scene_to_yaml(const Scene& scene);
 
-// The part of the walls a friction map may cover (container frame, m).
-struct WallSpan {
-  double lo, hi;
-};
-[[nodiscard]] WallSpan wall_span(const Scene& scene);
+// wall_span (scene.hpp) is the part of the walls a friction map may cover.
 
 }  // namespace fallens

@@ -4,29 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fallens/initial_state.hpp"
-
 namespace fallens {
-
-WallSegments wall_segments(const Scene& scene, double segment_layers) {
-  const double d = scene.particles.diameter, a = 0.5 * d;
-  const double s = scene.protocol.lattice_spacing * d;
-  // Rows as build_initial_state lays them: triangular (s sqrt(3)/2 apart) or, in a box too
-  // narrow for shifted rows, straight columns (s apart).
-  const bool columns = lattice_rows(scene.width, d, scene.protocol.lattice_spacing).odd == 0;
-  const double row_height = columns ? s : s * std::sqrt(3.0) / 2.0;
-  const auto layers = lattice_layers(scene.width, d, scene.protocol.lattice_spacing, scene.particles.count);
-  const double lattice_top = a + 0.5 * (s - d) + static_cast<double>(std::max<int64_t>(layers - 1, 0)) * row_height + a;
-  const double t = std::max(scene.protocol.t_end, 0.0);
-  const double lowest = -(0.5 * scene.gravity * t * t + scene.protocol.v0 * t) - d;
-  WallSegments w;
-  w.height = segment_layers * row_height;
-  if (!(w.height > 0.0)) return w;
-  const double k_lo = std::floor(lowest / w.height), k_hi = std::ceil((lattice_top + d) / w.height);
-  w.bottom = k_lo * w.height;
-  w.count = static_cast<size_t>(k_hi - k_lo);
-  return w;
-}
 
 WallPressure::WallPressure(const PressureSpec& spec, const WallSegments& segments, double t_end)
     : segments_(segments), profile_times_(spec.profile_times), window_(spec.window),

@@ -3,12 +3,11 @@
 // that particles hand to a wall segment within a time window, over the window and the segment
 // height. In 2D this is a force per unit wall length, N/m.
 //
-// Frame: the segments are fixed to the container, anchored at the piston top (segment edges at
-// multiples of the segment height, segment_layers lattice rows), and reach from below the lowest
-// height the pile can reach by t_end, -(g t_end^2/2 + v0 t_end) - d (free fall plus the largest
-// initial speed, one diameter of margin), to one diameter above the initial lattice top. Every
-// run of a scene therefore has the same segments, so ensembles can average them segment by
-// segment. A collision outside the frame still counts in total_series (all heights).
+// Frame: the segments of wall_segments (scene.hpp), fixed to the container and anchored at the
+// piston top, reaching from a diameter below the lowest height the pile can reach by t_end,
+// -(g t_end^2/2 + v0 t_end) - d (free fall plus the largest initial speed; -d if the piston
+// stays), to one diameter above the initial lattice top. Every run of a scene therefore has the
+// same segments. A collision outside the frame still counts in total_series (all heights).
 #include <cstddef>
 #include <vector>
 
@@ -18,14 +17,6 @@
 #include "fallens/scene.hpp"
 
 namespace fallens {
-
-struct WallSegments {
-  double bottom = 0.0;  // m, lower edge of segment 0
-  double height = 0.0;  // m
-  size_t count = 0;
-};
-// The frame described above for a scene's lattice, gravity, v0 and t_end.
-WallSegments wall_segments(const Scene& scene, double segment_layers);
 
 class WallPressure final : public Observer {
  public:
