@@ -45,6 +45,7 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       gravity_(scene.gravity),
       width_(scene.width),
       time_unit_(scene.time_unit()),
+      min_approach_(sigma_ * kRoundOffSpeed * scene.particles.diameter / time_unit_),
       inv_sigma_(1.0 / sigma_),
       inv_mass_(1.0 / mass_),
       shell_half_width_(kShellHalfWidth * sigma_),
@@ -177,7 +178,7 @@ void Engine::predict(int32_t i) {
   const int32_t* ids = neighbours_.ids(i);
   const int32_t k = earliest_pair_contact(FlightState{b.x, b.y, b.vx, b.vy, b.t}, &bodies_.data()->x,
                                           sizeof(Body) / sizeof(double), ids, neighbours_.count(i), gravity_,
-                                          sigma_, best);
+                                          sigma_, min_approach_, best);
   if (k >= 0) {
     partner = ids[k];
     partner_collisions = bodies_[partner].collisions;

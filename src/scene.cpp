@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fallens/collision_rule.hpp"
 #include "fallens/initial_state.hpp"
@@ -14,8 +15,14 @@ double Scene::mass() const {
 }
 double Scene::inertia() const { return kInertiaFactor * mass() * radius() * radius(); }
 double Scene::time_unit() const {
-  if (gravity > 0.0) return std::sqrt(particles.diameter / gravity);
-  return protocol.v0 > 0.0 ? particles.diameter / protocol.v0 : 1.0;
+  // The fastest of the scene's scales: a weak gravity must not hide a fast gas from the
+  // watchdog, whose event-rate limit is per time unit.
+  const double d = particles.diameter;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  double unit = gravity > 0.0 ? std::sqrt(d / gravity) : kNone;
+  for (double speed : {protocol.v0, protocol.v_rms_at_removal})
+    if (speed > 0.0) unit = std::min(unit, d / speed);
+  return unit < kNone ? unit : 1.0;
 }
 
 double lattice_row_height(const Scene& scene) {

@@ -82,7 +82,7 @@ TEST(PairSearch, ScalarAgreesWithThePairPredictor) {
     const double best_in = trial % 3 == 0 ? 0.05 : kNever;
     double best_ref = best_in, best = best_in;
     const int32_t ref = brute_force(s, 9.81, best_ref);
-    const int32_t got = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, 9.81, 1.0, best);
+    const int32_t got = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, 9.81, 1.0, 0.0, best);
     ASSERT_EQ(got, ref) << "trial " << trial;
     if (ref >= 0) {
       ++found;
@@ -108,7 +108,7 @@ TEST(PairSearch, FirstOfEqualTimesWins) {
   s.ids[3] = s.ids[1];
   for (auto* search : forms()) {
     double best = kNever;
-    const int32_t k = search(s.self, s.records.data(), kStride, s.ids.data(), 4, 0.0, 1.0, best);
+    const int32_t k = search(s.self, s.records.data(), kStride, s.ids.data(), 4, 0.0, 1.0, 0.0, best);
     ASSERT_EQ(k, 1);
     // Head-on from distance 2 at unit speed, sigma = 1: b = -2, c = 3, disc = 4 - 3 = 1, so
     // t = c / (-b + sqrt(disc)) = 3 / 3 = 1; the random candidates 0 and 2 come later or never.
@@ -123,12 +123,35 @@ TEST(PairSearch, TouchingAndApproachingIsNowSeparatingIsNever) {
   std::vector<int32_t> ids{1};
   for (auto* search : forms()) {
     double best = kNever;
-    EXPECT_EQ(search(FlightState{0, 0, 1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, best), 0);
+    EXPECT_EQ(search(FlightState{0, 0, 1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, 0.0, best), 0);
     EXPECT_EQ(best, 0.0);
     best = kNever;
-    EXPECT_EQ(search(FlightState{0, 0, -1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, best), -1);
+    EXPECT_EQ(search(FlightState{0, 0, -1.0, 0, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, 0.0, best), -1);
     EXPECT_EQ(best, kNever);
   }
+}
+
+// A touching pair approaching at round-off speed (what eps = 0 leaves) does not collide: its
+// impulse would be below the velocities' last bit, and recur at the same instant forever.
+TEST(PairSearch, TouchingAndApproachingBelowTheRoundOffFloorIsNever) {
+  std::vector<double> rec(3 * kStride, 0.0);
+  double* o = &rec[kStride];
+  o[0] = 1.0 - 1e-12;  // overlapping by round-off
+  std::vector<int32_t> ids{1};
+  for (auto* search : forms()) {
+    double best = kNever;  // b = r.v = -(1 - 1e-12) * 1e-13, above the floor -1e-12
+    EXPECT_EQ(search(FlightState{0, 0, 1e-13, 0.3, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, 1e-12, best), -1);
+    EXPECT_EQ(best, kNever);
+    best = kNever;  // b = -(1 - 1e-12) * 1e-11, below it
+    EXPECT_EQ(search(FlightState{0, 0, 1e-11, 0.3, 0}, rec.data(), kStride, ids.data(), 1, 9.81, 1.0, 1e-12, best), 0);
+    EXPECT_EQ(best, 0.0);
+  }
+  // The scalar predictor draws the same line.
+  EXPECT_EQ(time_to_pair_contact(-(1.0 - 1e-12), 0.0, 1e-13, 0.3, 1.0, 1e-12), kNever);
+  EXPECT_EQ(time_to_pair_contact(-(1.0 - 1e-12), 0.0, 1e-11, 0.3, 1.0, 1e-12), 0.0);
+  // Apart, a slow approach is a contact to come, floor or not: c / (-b + sqrt(b^2 - v^2 c)).
+  EXPECT_GT(time_to_pair_contact(-1.5, 0.0, 1e-13, 0.0, 1.0, 1e-12), 0.0);
+  EXPECT_LT(time_to_pair_contact(-1.5, 0.0, 1e-13, 0.0, 1.0, 1e-12), kNever);
 }
 
 // A vector form against the scalar one on the same random scenes (lists of 1 to 15: one or two
@@ -140,8 +163,8 @@ void expect_same_as_scalar(decltype(&earliest_pair_contact_scalar) vector_form) 
     const double g = trial % 2 ? 9.81 : 0.0;
     const Scene s = random_scene(rng, count, g);
     double best_s = trial % 4 == 0 ? 0.05 : kNever, best_v = best_s;
-    const int32_t a = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_s);
-    const int32_t b = vector_form(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, best_v);
+    const int32_t a = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, 0.0, best_s);
+    const int32_t b = vector_form(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, 0.0, best_v);
     ASSERT_EQ(a, b) << "trial " << trial;
     if (a >= 0) {
       EXPECT_NEAR(best_v, best_s, 1e-12 * best_s + 1e-15) << "trial " << trial;

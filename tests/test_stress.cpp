@@ -85,6 +85,56 @@ TEST(Stress, StrongDissipation) {
   }
 }
 
+// Found by fuzzing: two perfectly plastic particles (eps = 0) in a box of elastic smooth walls.
+// After their first collision the normal velocity is 0 to round-off (3.5e-18 m/s against
+// 0.26 m/s); the TC model's elastic impulse was then below the velocities' last bit, so the
+// same contact came up again at the same instant until the watchdog stopped the run as
+// time_stuck at t = 0.00118 s. Touching pairs approaching slower than round-off no longer
+// collide (time_to_pair_contact's floor), and the run ends ok.
+TEST(Stress, PerfectlyPlasticPairRoundOffApproach) {
+  Scene s;
+  s.particles.count = 2;
+  s.width = 5.0 * s.particles.diameter;
+  s.pair = {0.0, 0.0, -1.0};
+  s.left_wall = s.right_wall = WallFrictionMap({1.0, 0.0, -1.0});
+  s.protocol.lattice_spacing = 1.1;
+  s.protocol.v0 = 0.5;
+  s.protocol.t_relax = 0.0;
+  s.protocol.t_end = 0.05;
+  s.protocol.seed = 18;
+  s.stability.t_c = 1e-6;
+  const Outcome o = run(s);
+  expect_sound(s, o);
+  EXPECT_TRUE(o.stop.ok()) << o.stop.message;
+  EXPECT_GE(o.counters.pair_collisions, 1);
+}
+
+// Found by fuzzing: an elastic gas whose speed comes from v_rms_at_removal (v0 = 1e-6) or that
+// feels a gravity of 1e-9 m/s^2 was stopped as a runaway after ~6000 collisions, because the
+// watchdog's time unit was sqrt(d/g) or d/v0 alone. It is now the fastest of the scene's scales.
+TEST(Stress, ElasticGasWhoseSpeedIsNotInV0OrG) {
+  for (int variant = 0; variant < 2; ++variant) {
+    Scene s;
+    s.particles.count = 300;
+    s.width = 10.0 * s.particles.diameter;
+    s.pair = {1.0, 0.0, -1.0};
+    s.protocol.t_relax = 0.0;
+    s.protocol.t_end = 0.05;
+    s.stability.t_c = 1e-6;
+    if (variant == 0) {
+      s.gravity = 0.0;
+      s.protocol.v0 = 1e-6;
+      s.protocol.v_rms_at_removal = 0.577;
+    } else {
+      s.gravity = 1e-9;
+      s.protocol.v0 = 1.0;
+    }
+    const Outcome o = run(s);
+    expect_sound(s, o);
+    EXPECT_TRUE(o.stop.ok()) << "variant " << variant << ": " << o.stop.message;
+  }
+}
+
 TEST(Stress, VeryHighFriction) {
   Scene s = base_scene();
   s.pair.mu = 10.0;

@@ -2,8 +2,8 @@
 // The earliest contact of one particle with the particles on its neighbour list: the inner
 // loop of every prediction. Each candidate is flown to this particle's time (exact parabolas;
 // gravity cancels in the relative motion, so the contact time is the root of the quadratic in
-// time_to_pair_contact) and the earliest root below `best` wins; on equal times the earlier
-// entry of the list wins. Particles are read from an array of records of `stride` doubles
+// time_to_pair_contact, with its round-off floor `min_approach` on b = r.v for touching pairs)
+// and the earliest root below `best` wins; on equal times the earlier entry of the list wins. Particles are read from an array of records of `stride` doubles
 // whose first five are x, y, vx, vy and the record's own time t.
 // Two forms with the same result, chosen at compile time: a scalar loop that rejects most
 // candidates before the square root, and on AVX2 machines four candidates at a time with no
@@ -25,7 +25,7 @@ struct FlightState {  // the searching particle at its own time t
 // Returns the list position of the winner, or -1 if none beats `best` (then `best` is kept).
 inline int32_t earliest_pair_contact_scalar(const FlightState& b, const double* records, int stride,
                                             const int32_t* ids, int32_t count, double gravity,
-                                            double sigma, double& best) {
+                                            double sigma, double min_approach, double& best) {
   const double sigma2 = sigma * sigma;
   int32_t winner = -1;
   for (int32_t k = 0; k < count; ++k) {
@@ -42,6 +42,7 @@ inline int32_t earliest_pair_contact_scalar(const FlightState& b, const double* 
     if (!((bb < 0.0) & (cc < -2.0 * bb * best))) continue;
     double t;
     if (cc <= 0.0) {
+      if (bb >= -min_approach) continue;  // touching, approaching at round-off speed only
       t = 0.0;  // touching by round-off and approaching
     } else {
       const double disc = bb * bb - (vx * vx + vy * vy) * cc;
@@ -63,12 +64,12 @@ inline int32_t earliest_pair_contact_scalar(const FlightState& b, const double* 
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* records, int stride,
                                           const int32_t* ids, int32_t count, double gravity,
-                                          double sigma, double& best) {
+                                          double sigma, double min_approach, double& best) {
   const __m256d bx = _mm256_set1_pd(b.x), by = _mm256_set1_pd(b.y);
   const __m256d bvx = _mm256_set1_pd(b.vx), bvy = _mm256_set1_pd(b.vy), bt = _mm256_set1_pd(b.t);
   const __m256d g = _mm256_set1_pd(gravity), half_g = _mm256_set1_pd(0.5 * gravity);
   const __m256d sigma2 = _mm256_set1_pd(sigma * sigma), zero = _mm256_setzero_pd();
-  const __m256d never = _mm256_set1_pd(INFINITY);
+  const __m256d never = _mm256_set1_pd(INFINITY), floor_b = _mm256_set1_pd(-min_approach);
   const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
   int32_t winner = -1;
   for (int32_t k = 0; k < count; k += 4) {
@@ -97,9 +98,10 @@ inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* re
     const __m256d disc = _mm256_fmsub_pd(bb, bb, _mm256_mul_pd(v2, cc));
     const __m256d approaching = _mm256_and_pd(live, _mm256_cmp_pd(bb, zero, _CMP_LT_OQ));
     const __m256d touching = _mm256_and_pd(approaching, _mm256_cmp_pd(cc, zero, _CMP_LE_OQ));
+    const __m256d colliding = _mm256_and_pd(touching, _mm256_cmp_pd(bb, floor_b, _CMP_LT_OQ));
     const __m256d hitting = _mm256_andnot_pd(touching, _mm256_and_pd(approaching, _mm256_cmp_pd(disc, zero, _CMP_GT_OQ)));
     const __m256d root = _mm256_div_pd(cc, _mm256_sub_pd(_mm256_sqrt_pd(_mm256_max_pd(disc, zero)), bb));
-    const __m256d t = _mm256_blendv_pd(_mm256_blendv_pd(never, zero, touching), root, hitting);
+    const __m256d t = _mm256_blendv_pd(_mm256_blendv_pd(never, zero, colliding), root, hitting);
     // The minimum over the four lanes, then the first lane holding it.
     const __m256d swapped = _mm256_permute4x64_pd(t, 0b01001110);
     const __m256d m2 = _mm256_min_pd(t, swapped);
@@ -118,11 +120,11 @@ inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* re
 
 inline int32_t earliest_pair_contact(const FlightState& b, const double* records, int stride,
                                      const int32_t* ids, int32_t count, double gravity, double sigma,
-                                     double& best) {
+                                     double min_approach, double& best) {
 #if defined(__AVX2__) && defined(__FMA__)
-  return earliest_pair_contact_avx2(b, records, stride, ids, count, gravity, sigma, best);
+  return earliest_pair_contact_avx2(b, records, stride, ids, count, gravity, sigma, min_approach, best);
 #else
-  return earliest_pair_contact_scalar(b, records, stride, ids, count, gravity, sigma, best);
+  return earliest_pair_contact_scalar(b, records, stride, ids, count, gravity, sigma, min_approach, best);
 #endif
 }
 

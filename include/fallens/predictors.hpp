@@ -13,12 +13,16 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 // Gravity cancels in the relative motion, so this is a quadratic v^2 t^2 + 2 b t + c = 0 with
 // b = r.v and c = r^2 - sigma^2. The earlier root is taken as c / (-b + sqrt(b^2 - v^2 c)),
 // which never subtracts nearly equal numbers. A pair that is touching or overlapping by
-// round-off (c <= 0) and approaching (b < 0) collides now; a separating pair never does.
-inline double time_to_pair_contact(double rx, double ry, double vx, double vy, double sigma) {
+// round-off (c <= 0) collides now if it approaches faster than round-off, b < -min_approach;
+// one approaching slower (a perfectly plastic collision, eps = 0, leaves b = 0 to round-off)
+// does not: its impulse would lie below the velocities' last bit and recur at the same
+// instant forever, while its overlap grows by min_approach / sigma per unit time only.
+inline double time_to_pair_contact(double rx, double ry, double vx, double vy, double sigma,
+                                   double min_approach = 0.0) {
   const double b = rx * vx + ry * vy;
   if (b >= 0.0) return kNever;
   const double c = rx * rx + ry * ry - sigma * sigma;
-  if (c <= 0.0) return 0.0;
+  if (c <= 0.0) return b < -min_approach ? 0.0 : kNever;
   const double v2 = vx * vx + vy * vy;
   const double disc = b * b - v2 * c;
   if (disc <= 0.0) return kNever;  // grazing or missing

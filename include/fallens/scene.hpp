@@ -56,7 +56,8 @@ struct Scene {
   [[nodiscard]] double radius() const { return 0.5 * particles.diameter; }
   [[nodiscard]] double mass() const;
   [[nodiscard]] double inertia() const;
-  // sqrt(d/g), the natural time unit (d / v0 without gravity).
+  // The natural time unit: the shortest of sqrt(d/g), d / v0 and d / v_rms_at_removal (those
+  // that are set), 1 s if none is.
   [[nodiscard]] double time_unit() const;
 };
 
