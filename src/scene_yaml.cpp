@@ -494,6 +494,15 @@ Scene read_geometry(const Reader& r, const Fields& top) {
   const Fields particles(r, section(top, "particles"), kParticleKeys);
   s.particles.diameter = particles.number("diameter", s.particles.diameter, Range::kPositive);
   s.particles.density = particles.number("density", s.particles.density, Range::kPositive);
+  // Beyond physical grains the arithmetic fails, not the physics: a reduced mass m^2 / 2m
+  // overflows at 1e300 kg/m^3, subnormal masses lose their digits, and nanometre grains fall
+  // millions of diameters, so such a run ends in a watchdog stop instead of a result.
+  if (const Item* d = particles.get("diameter"))
+    r.require(*d, s.particles.diameter >= 1e-6 && s.particles.diameter <= 10.0,
+              "must be in [1e-6, 10] m (grains from a micron to ten metres)");
+  if (const Item* rho = particles.get("density"))
+    r.require(*rho, s.particles.density >= 1e-3 && s.particles.density <= 1e6,
+              "must be in [1e-3, 1e6] kg/m^3 (it sets the unit of mass only)");
   const double d = s.particles.diameter;
   const Scale scale{d, 0.0};
 

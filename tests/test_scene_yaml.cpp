@@ -486,6 +486,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:2: syntax: a second YAML document starts here; a file holds one"},
         BadInput{"EmptySecondDocument", "gravity: 9.81\n...\n---\n",
                  "bad.yaml:3: syntax: a second YAML document starts here; a file holds one"},
+        BadInput{"DensityBeyondArithmetic", "particles: {density: 1e300}\n",
+                 "bad.yaml:1: particles.density: must be in [1e-3, 1e6] kg/m^3 (it sets the unit of "
+                 "mass only), got 1e300"},
+        BadInput{"DiameterBelowAMicron", "particles:\n  diameter: 1e-20\n",
+                 "bad.yaml:2: particles.diameter: must be in [1e-6, 10] m (grains from a micron to "
+                 "ten metres), got 1e-20"},
         BadInput{"LayersBeyondTheParticleLimit", "particles: {layers: 100000}\nwidth_d: 10000\n",
                  "bad.yaml:1: particles.layers: gives 990000000 particles, more than the 100000000 "
                  "count allows"},
