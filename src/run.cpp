@@ -157,10 +157,13 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
     // close within a few analyses are rattling, and fitting only up to them would measure the
     // first milliseconds of the fall, before wall friction has built up.
     const double t_run_end = std::min(r.end_time, scene.protocol.t_end);
+    // The stress resets on the time scale of the fall, sqrt(d/g), whatever the initial speeds.
+    const double t_unit = scene.gravity > 0.0 ? std::sqrt(scene.particles.diameter / scene.gravity)
+                                              : scene.time_unit();
     double t_fit_end = t_run_end;
     for (const Crack& crack : r.cracks) {
       const double lasted = (crack.t_close >= 0.0 ? crack.t_close : t_run_end) - crack.t_open;
-      if (lasted >= kLastingCrack * scene.time_unit()) t_fit_end = std::min(t_fit_end, crack.t_open);
+      if (lasted >= kLastingCrack * t_unit) t_fit_end = std::min(t_fit_end, crack.t_open);
     }
     r.fall = summarise_fall(r.top, t_fit_end, scene);
   }
