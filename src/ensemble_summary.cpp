@@ -80,7 +80,7 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
                      const SummaryOptions& o, WelchCache& welch, double& S0_sd) {
   s.runs = int64_t(runs.size());
   FallSamples fall;
-  std::vector<double> first_heights, stable_heights;
+  std::vector<double> first_heights, stable_heights, lasting_heights;
   std::vector<Spectrum> spectra;
   double dt_of_spectra = 0.0;
   double cpu = 0.0;
@@ -109,6 +109,11 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
         ++s.stable_cracks;
         stable_heights.push_back(c.relative_height);
         if (c.relative_height < 0.5) ++s.stable_below_half;
+      }
+      if (c.lasting) {
+        ++s.lasting_cracks;
+        lasting_heights.push_back(c.relative_height);
+        if (c.relative_height < 0.5) ++s.lasting_below_half;
       }
     }
     if (first) first_heights.push_back(first->relative_height);
@@ -149,6 +154,9 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
   s.first_crack_density = std::move(first_h.density);
   s.stable_crack_counts = std::move(stable_h.counts);
   s.stable_crack_density = std::move(stable_h.density);
+  Histogram lasting_h = histogram(s.histogram_edges, lasting_heights);
+  s.lasting_crack_counts = std::move(lasting_h.counts);
+  s.lasting_crack_density = std::move(lasting_h.density);
 
   s.psd_runs = int64_t(spectra.size());
   s.psd_alpha = s.psd_alpha_stderr = s.psd_fit_f_min = s.psd_fit_f_max = nan;

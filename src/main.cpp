@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <csignal>
@@ -105,11 +106,12 @@ void print_run_summary(const RunResult& r, const std::string& output) {
     std::printf("Gamma           %.4f +- %.4f  (fit to t = %.3f s, S0 = %.2f)\nK mu_w          %.4f +- %.4f  (Eq. 7)\n",
                 r.fall.gamma, r.fall.gamma_stderr, r.fall.t_fit_end, r.fall.S0, r.fall.K_mu_w, r.fall.K_mu_w_stderr);
   if (!r.cracks.empty() || !r.blocks.t.empty()) {
-    std::printf("cracks          %zu\n", r.cracks.size());
+    const auto lasting = std::count_if(r.cracks.begin(), r.cracks.end(), [](const Crack& c) { return c.lasting; });
+    std::printf("cracks          %zu (%td lasting >= 0.4 sqrt(d/g))\n", r.cracks.size(), lasting);
     int agree = 0;
     for (const Crack& c : r.cracks) {
-      std::printf("  t = %.4f s at h/h0 = %.2f, %s; h_d < h0/2 predicts %s\n", c.t_open, c.relative_height,
-                  c.stable ? "stable (grew)" : (c.t_close >= 0 ? "closed" : "open"),
+      std::printf("  t = %.4f s at h/h0 = %.2f, %s%s; h_d < h0/2 predicts %s\n", c.t_open, c.relative_height,
+                  c.stable ? "stable (grew)" : (c.t_close >= 0 ? "closed" : "open"), c.lasting ? ", lasting" : "",
                   c.predicted_stable ? "stable" : "unstable");
       agree += c.stable == c.predicted_stable;
     }

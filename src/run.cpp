@@ -22,8 +22,8 @@
 namespace fallens {
 namespace {
 
-// A crack must last this long, in units of sqrt(d/g), to end the compact-pile fit (collect()):
-// 5 ms for the paper's 1.5 mm beads.
+// A crack must stay open this long, in units of sqrt(d/g), to be lasting (Crack::lasting), and
+// the first lasting crack ends the compact-pile fit (collect()): 5 ms for the 1.5 mm beads.
 constexpr double kLastingCrack = 0.4;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -150,21 +150,23 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
     r.energy_residual = r.energy.max_residual;
   }
   if (m.snapshots) r.snapshots = m.snapshots->result();
-  if (m.top) {
-    r.top = m.top->result();
-    // The model holds while the pile is compact: up to the first crack that lasts long enough
-    // for the stress to reset (paper III B), here kLastingCrack sqrt(d/g), or the whole run. Gaps that
-    // close within a few analyses are rattling, and fitting only up to them would measure the
-    // first milliseconds of the fall, before wall friction has built up.
-    const double t_run_end = std::min(r.end_time, scene.protocol.t_end);
+  const double t_run_end = std::min(r.end_time, scene.protocol.t_end);
+  {
     // The stress resets on the time scale of the fall, sqrt(d/g), whatever the initial speeds.
     const double t_unit = scene.gravity > 0.0 ? std::sqrt(scene.particles.diameter / scene.gravity)
                                               : scene.time_unit();
+    for (Crack& crack : r.cracks)
+      crack.lasting = (crack.t_close >= 0.0 ? crack.t_close : t_run_end) - crack.t_open >= kLastingCrack * t_unit;
+  }
+  if (m.top) {
+    r.top = m.top->result();
+    // The model holds while the pile is compact: up to the first lasting crack (paper III B:
+    // the stress resets there), or the whole run. Gaps that close within a few analyses are
+    // rattling, and fitting only up to them would measure the first milliseconds of the fall,
+    // before wall friction has built up.
     double t_fit_end = t_run_end;
-    for (const Crack& crack : r.cracks) {
-      const double lasted = (crack.t_close >= 0.0 ? crack.t_close : t_run_end) - crack.t_open;
-      if (lasted >= kLastingCrack * t_unit) t_fit_end = std::min(t_fit_end, crack.t_open);
-    }
+    for (const Crack& crack : r.cracks)
+      if (crack.lasting) t_fit_end = std::min(t_fit_end, crack.t_open);
     r.fall = summarise_fall(r.top, t_fit_end, scene);
   }
   // The continuum model's verdicts on what was measured (paper III B): each crack's stability

@@ -277,7 +277,7 @@ void hard_link(h5::Group& root, const std::string& target, const std::string& li
 // [series_start[i], series_start[i + 1]) of series_t and series_width.
 void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
   std::vector<double> t_open, height, relative_height, t_close, series_t, series_width;
-  std::vector<int64_t> stable, predicted_stable, series_start{0};
+  std::vector<int64_t> stable, predicted_stable, lasting, series_start{0};
   for (size_t i = 0; i < cracks.size(); ++i) {
     const Crack& c = cracks[i];
     if (c.t.size() != c.width.size())
@@ -290,6 +290,7 @@ void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
     t_close.push_back(c.t_close);
     stable.push_back(c.stable ? 1 : 0);
     predicted_stable.push_back(c.predicted_stable ? 1 : 0);
+    lasting.push_back(c.lasting ? 1 : 0);
     series_t.insert(series_t.end(), c.t.begin(), c.t.end());
     series_width.insert(series_width.end(), c.width.begin(), c.width.end());
     series_start.push_back(static_cast<int64_t>(series_t.size()));
@@ -301,6 +302,7 @@ void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
   g.write("t_close", t_close);
   g.write("stable", stable);
   g.write("predicted_stable", predicted_stable);
+  g.write("lasting", lasting);
   g.write("series_start", series_start);
   g.write("series_t", series_t);
   g.write("series_width", series_width);
@@ -312,10 +314,11 @@ std::vector<Crack> read_cracks(const h5::Group& g) {
   const auto t_close = g.read_doubles("t_close");
   const auto stable = g.read_int64s("stable"), start = g.read_int64s("series_start");
   const auto predicted_stable = g.read_int64s("predicted_stable");
+  const auto lasting = g.read_int64s("lasting");
   const auto series_t = g.read_doubles("series_t"), series_width = g.read_doubles("series_width");
   const size_t n = t_open.size();
   if (height.size() != n || relative_height.size() != n || t_close.size() != n ||
-      stable.size() != n || predicted_stable.size() != n || start.size() != n + 1 || series_t.size() != series_width.size())
+      stable.size() != n || predicted_stable.size() != n || lasting.size() != n || start.size() != n + 1 || series_t.size() != series_width.size())
     bad_layout(g, "crack columns of different lengths");
   std::vector<Crack> cracks(n);
   for (size_t i = 0; i < n; ++i) {
@@ -329,6 +332,7 @@ std::vector<Crack> read_cracks(const h5::Group& g) {
     c.t_close = t_close[i];
     c.stable = stable[i] != 0;
     c.predicted_stable = predicted_stable[i] != 0;
+    c.lasting = lasting[i] != 0;
     c.t.assign(series_t.begin() + lo, series_t.begin() + hi);
     c.width.assign(series_width.begin() + lo, series_width.begin() + hi);
   }

@@ -62,6 +62,8 @@ void write_point(h5::Group& g, const PointSummary& p) {
   g.set_attr("stable_cracks", p.stable_cracks);
   g.set_attr("stable_below_half", p.stable_below_half);
   g.set_attr("fraction_stable_below_half", p.fraction_stable_below_half);
+  g.set_attr("lasting_cracks", p.lasting_cracks);
+  g.set_attr("lasting_below_half", p.lasting_below_half);
   g.set_attr("psd_runs", p.psd_runs);
   g.set_attr("psd_alpha", p.psd_alpha);
   g.set_attr("psd_alpha_stderr", p.psd_alpha_stderr);
@@ -73,6 +75,8 @@ void write_point(h5::Group& g, const PointSummary& p) {
   g.write("stable_crack_counts", p.stable_crack_counts);
   g.write("first_crack_density", p.first_crack_density);
   g.write("stable_crack_density", p.stable_crack_density);
+  g.write("lasting_crack_counts", p.lasting_crack_counts);
+  g.write("lasting_crack_density", p.lasting_crack_density);
   g.write("psd_frequency", p.psd_frequency);
   g.write("psd_mean", p.psd_mean);
   g.write("psd_stderr", p.psd_stderr);
@@ -96,6 +100,8 @@ PointSummary read_point(const h5::Group& g) {
   p.stable_cracks = g.attr_int("stable_cracks");
   p.stable_below_half = g.attr_int("stable_below_half");
   p.fraction_stable_below_half = g.attr_double("fraction_stable_below_half");
+  p.lasting_cracks = g.attr_int("lasting_cracks");
+  p.lasting_below_half = g.attr_int("lasting_below_half");
   p.psd_runs = g.attr_int("psd_runs");
   p.psd_alpha = g.attr_double("psd_alpha");
   p.psd_alpha_stderr = g.attr_double("psd_alpha_stderr");
@@ -107,6 +113,8 @@ PointSummary read_point(const h5::Group& g) {
   p.stable_crack_counts = g.read_int64s("stable_crack_counts");
   p.first_crack_density = g.read_doubles("first_crack_density");
   p.stable_crack_density = g.read_doubles("stable_crack_density");
+  p.lasting_crack_counts = g.read_int64s("lasting_crack_counts");
+  p.lasting_crack_density = g.read_doubles("lasting_crack_density");
   p.psd_frequency = g.read_doubles("psd_frequency");
   p.psd_mean = g.read_doubles("psd_mean");
   p.psd_stderr = g.read_doubles("psd_stderr");
@@ -228,8 +236,17 @@ std::string format_summary(const EnsembleSummary& s) {
                   se.front(), p.cumulative_cpu_seconds.front(), se.back(), p.cumulative_cpu_seconds.back());
     out += line;
   }
-  std::snprintf(line, sizeof line, "runs: %" PRId64 " (%" PRId64 " failed), CPU %.1f s\n", s.runs,
-                s.failed_runs, s.cpu_seconds);
+  // Lasting cracks (open >= 0.4 sqrt(d/g)) over all points: the cracks a camera would see.
+  int64_t cracks = 0, lasting = 0, lasting_low = 0;
+  for (const PointSummary& p : s.points) {
+    cracks += p.cracks_total;
+    lasting += p.lasting_cracks;
+    lasting_low += p.lasting_below_half;
+  }
+  std::snprintf(line, sizeof line,
+                "runs: %" PRId64 " (%" PRId64 " failed), CPU %.1f s; cracks %" PRId64 ", lasting %" PRId64
+                " (%" PRId64 " below h0/2)\n",
+                s.runs, s.failed_runs, s.cpu_seconds, cracks, lasting, lasting_low);
   out += line;
   return out;
 }

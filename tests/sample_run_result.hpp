@@ -146,6 +146,7 @@ inline RunResult full_sample_run(const Scene& scene) {
   stable.relative_height = y_crack / h0;
   stable.stable = true;
   stable.predicted_stable = true;
+  stable.lasting = true;
   for (double t = 0.021; t <= 0.1; t += 0.01) {
     stable.t.push_back(t);
     stable.width.push_back(0.5 * (gamma_low - gamma_top) * g * (t * t - 0.021 * 0.021));

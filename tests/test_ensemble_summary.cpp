@@ -94,6 +94,9 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
     EXPECT_EQ(p.cracks_total, q.cracks_total);
     EXPECT_EQ(p.stable_cracks, q.stable_cracks);
     EXPECT_EQ(p.stable_below_half, q.stable_below_half);
+    EXPECT_EQ(p.lasting_cracks, q.lasting_cracks);
+    EXPECT_EQ(p.lasting_below_half, q.lasting_below_half);
+    EXPECT_EQ(p.lasting_crack_counts, q.lasting_crack_counts);
     EXPECT_EQ(p.psd_runs, q.psd_runs);
     EXPECT_EQ(p.psd_alpha_valid, q.psd_alpha_valid);
     EXPECT_EQ(p.first_crack_counts, q.first_crack_counts);
@@ -101,6 +104,7 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
     for (auto [x, y] : {std::pair{&p.histogram_edges, &q.histogram_edges},
                         {&p.first_crack_density, &q.first_crack_density},
                         {&p.stable_crack_density, &q.stable_crack_density},
+                        {&p.lasting_crack_density, &q.lasting_crack_density},
                         {&p.psd_frequency, &q.psd_frequency}, {&p.psd_mean, &q.psd_mean},
                         {&p.psd_stderr, &q.psd_stderr},
                         {&p.cumulative_cpu_seconds, &q.cumulative_cpu_seconds},
@@ -221,6 +225,22 @@ TEST(Summarize, CrackHeightsLandInTheirBinsAndDensitiesIntegrateToOne) {
   }
   EXPECT_NEAR(p.stable_crack_density[0], 2.0 / (5 * 0.1), 1e-12);
   EXPECT_NEAR(p.first_crack_density[3], 1.0 / (3 * 0.1), 1e-12);
+}
+
+// Lasting cracks have a histogram of their own, whatever their stability.
+TEST(Summarize, LastingCracksAreCountedAndBinnedApart) {
+  std::vector<RunResult> runs(2, fall_run(0.8, 2.0));
+  runs[0].cracks = {crack(0.12, false), crack(0.34, true), crack(0.7, false)};
+  runs[1].cracks = {crack(0.18, true), crack(0.9, false)};
+  runs[0].cracks[0].lasting = runs[0].cracks[2].lasting = runs[1].cracks[0].lasting = true;
+  SummaryOptions o;
+  o.histogram_bins = 5;
+  const PointSummary p = summarize(records(runs), one_point, o).points[0];
+  EXPECT_EQ(p.lasting_cracks, 3);
+  EXPECT_EQ(p.lasting_below_half, 2);
+  EXPECT_EQ(p.lasting_crack_counts, (std::vector<int64_t>{2, 0, 0, 1, 0}));
+  EXPECT_NEAR(p.lasting_crack_density[0], 2.0 / (3 * 0.2), 1e-12);
+  EXPECT_EQ(p.stable_crack_counts, (std::vector<int64_t>{1, 1, 0, 0, 0}));
 }
 
 TEST(Summarize, NoCracksGiveZeroDensities) {
@@ -435,6 +455,7 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
   a = aspect_ensemble({1.0, 2.0, 3.5});
   for (size_t i = 0; i < a.results.size(); ++i) {
     a.results[i].cracks = {crack(0.1 * double(i % 9), i % 3 != 0, 0.01)};
+    a.results[i].cracks[0].lasting = i % 2 == 0;  // heights 0, 0.2, 0.4, 0.6, 0.8
     if (i < 3) {
       a.results[i].pressure.series_dt = 1e-3;
       a.results[i].pressure.total_series = sinusoid(1024, 1e-3, 1.0, 90.0);
@@ -522,7 +543,8 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   EXPECT_NE(text.find(gamma), std::string::npos);
   EXPECT_NE(text.find("a point with a long label..."), std::string::npos);
   EXPECT_NE(text.find("K mu_w = 0.1200"), std::string::npos);
-  EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s"), std::string::npos);
+  EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 9, lasting 5 (3 below h0/2)\n"),
+            std::string::npos) << text;
   size_t start = 0, widest = 0;
   for (size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)
     widest = std::max(widest, end - start);

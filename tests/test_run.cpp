@@ -82,6 +82,7 @@ TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
   // The fit of the compact pile ends where the first lasting crack opened, lasting meaning
   // 0.4 sqrt(d/g) (kLastingCrack in run.cpp), else at the end of the run.
   double t_fit_end = r.end_time;
+  int lasting = 0;
   for (const Crack& c : r.cracks) {
     SCOPED_TRACE(c.t_open);
     ASSERT_FALSE(c.t.empty());
@@ -98,8 +99,11 @@ TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
     EXPECT_EQ(c.relative_height, c.height / r.fall.h0);  // the same h0 as S0's: the lattice's
     EXPECT_EQ(c.predicted_stable, c.relative_height < 0.5);  // the continuum criterion h_d < h0/2
     const double lasted = (c.t_close >= 0.0 ? c.t_close : r.end_time) - c.t_open;
-    if (lasted >= 0.4 * scene.time_unit()) t_fit_end = std::min(t_fit_end, c.t_open);
+    EXPECT_EQ(c.lasting, lasted >= 0.4 * std::sqrt(scene.particles.diameter / scene.gravity));  // 5 ms
+    if (c.lasting) t_fit_end = std::min(t_fit_end, c.t_open);
+    lasting += c.lasting;
   }
+  EXPECT_EQ(lasting, 1);
   EXPECT_EQ(r.fall.t_fit_end, t_fit_end);  // here 8 ms: one crack lasts 5 ms
 
   // The fit uses the samples up to the first lasting crack (every 5e-4 s from 0).

@@ -93,6 +93,7 @@ void expect_equal(const RunResult& a, const RunResult& b) {
     EXPECT_SAME(a.cracks[i], b.cracks[i], t_close);
     EXPECT_EQ(a.cracks[i].stable, b.cracks[i].stable);
     EXPECT_EQ(a.cracks[i].predicted_stable, b.cracks[i].predicted_stable);
+    EXPECT_EQ(a.cracks[i].lasting, b.cracks[i].lasting);
     EXPECT_SAME_ARRAY(a.cracks[i], b.cracks[i], t);
     EXPECT_SAME_ARRAY(a.cracks[i], b.cracks[i], width);
   }

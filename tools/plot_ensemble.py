@@ -5,8 +5,9 @@
 
 Writes to OUTDIR (default: the directory of ENSEMBLE.h5), each only if the summary holds its
 data:
-  ensemble_cracks.png         height / h0 of the first crack of each run and of every stable
-                              crack, as densities, one panel per point; h0/2 marked (paper III B)
+  ensemble_cracks.png         height / h0 of the first crack of each run, of every stable crack
+                              and of every lasting one (open >= 0.4 sqrt(d/g)), as densities,
+                              one panel per point; h0/2 marked (paper III B)
   ensemble_psd.png            ensemble-mean Welch spectrum of the total wall pressure with its
                               standard-error band and the fitted power law f^-alpha (log-log)
   ensemble_gamma0_vs_S0.png   Gamma0 against the aspect ratio S0 per point, with the continuum
@@ -90,6 +91,9 @@ def fig_cracks(points):
         ax.stairs(p["first_crack_density"], edges, lw=1.4, label=f"first ({first.sum()})")
         ax.stairs(p["stable_crack_density"], edges, lw=1.4, ls="--",
                   label=f"stable ({stable.sum()})")
+        lasting = p["lasting_crack_counts"]
+        ax.stairs(p["lasting_crack_density"], edges, lw=1.4, ls="-.",
+                  label=f"lasting ({lasting.sum()})")
         ax.axvline(0.5, color="0.5", lw=0.8, ls=":")
         frac = p["fraction_stable_below_half"]
         below = f", {frac:.0%} of stable below h0/2" if finite(frac) else ""

@@ -59,17 +59,20 @@ struct PointSummary {
   // when there is no stable crack.
   int64_t cracks_total = 0, stable_cracks = 0, stable_below_half = 0;
   double fraction_stable_below_half = 0.0;
+  // Lasting cracks (Crack::lasting, open 0.4 sqrt(d/g) or more), and those below h0/2: the
+  // cracks a camera would see, not the gaps that rattle open for an analysis or two.
+  int64_t lasting_cracks = 0, lasting_below_half = 0;
 
   // Histograms of relative_height on histogram_bins equal bins over [0, 1]: bin k holds
   // edges[k] <= x < edges[k+1], the last bin also x = 1. Heights outside [0, 1] (the pile has
   // dilated, or the gap centre sits below the lowest row, by the time a crack is seen) count in
   // the edge bins so every crack is counted; NaN heights are not counted. "First" is the crack
   // of each run with the smallest t_open (the first in the list on a tie); "stable" is every
-  // stable crack. density = counts / (total counted * bin width), so it integrates to 1; all
-  // zeros when nothing was counted.
+  // stable crack, "lasting" every lasting crack. density = counts / (total counted * bin
+  // width), so it integrates to 1; all zeros when nothing was counted.
   std::vector<double> histogram_edges;
-  std::vector<int64_t> first_crack_counts, stable_crack_counts;
-  std::vector<double> first_crack_density, stable_crack_density;
+  std::vector<int64_t> first_crack_counts, stable_crack_counts, lasting_crack_counts;
+  std::vector<double> first_crack_density, stable_crack_density, lasting_crack_density;
 
   // Welch PSD of pressure.total_series, (N/m)^2/Hz, of every ok run with at least welch_segment
   // samples (psd_runs of them), averaged bin by bin; psd_stderr is the standard error of that

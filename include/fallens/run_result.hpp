@@ -46,6 +46,9 @@ struct Crack {
   double t_close = -1.0;          // s, when it closed; < 0 if still open at the end
   bool stable = false;            // it grew (paper: expected only below h0/2)
   bool predicted_stable = false;  // the continuum criterion h_d < h0/2 (paper III B, Eq. 8)
+  // It stayed open at least 0.4 sqrt(d/g) (5 ms for the paper's 1.5 mm beads): long enough for
+  // the stress to reset, unlike the gaps that rattle open and shut within an analysis or two.
+  bool lasting = false;
   std::vector<double> t, width;   // its width over time
 };
 
