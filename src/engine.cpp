@@ -45,7 +45,7 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       gravity_(scene.gravity),
       width_(scene.width),
       time_unit_(scene.time_unit()),
-      min_approach_(sigma_ * kRoundOffSpeed * scene.particles.diameter / time_unit_),
+      min_approach_(sigma_ * kRoundOffApproach * scene.particles.diameter / time_unit_),
       inv_sigma_(1.0 / sigma_),
       inv_mass_(1.0 / mass_),
       shell_half_width_(kShellHalfWidth * sigma_),
@@ -334,7 +334,7 @@ bool Engine::watchdog(double t, StopReason& stop) {
   if (span >= min_span) return true;
   std::ostringstream msg;
   msg << events << " events within " << span << " s at t = " << t << " s (limit "
-      << scene_.stability.max_rate_per_particle << " events per particle per sqrt(d/g))";
+      << scene_.stability.max_rate_per_particle << " events per particle per time unit of " << time_unit_ << " s)";
   if (phase_.t_c <= 0.0 && phase_.dissipative) {
     stop.status = RunStatus::kInelasticCollapse;
     msg << "; the TC model is off (t_c = 0) in a dissipative phase";

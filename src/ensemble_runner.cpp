@@ -195,10 +195,11 @@ int64_t assemble(const std::string& output, const PlanInfo& info,
                  const std::vector<std::pair<int64_t, std::string>>& sources, bool complete) {
   std::lock_guard lock(hdf5_mutex());
   // The file is the runs' files copied whole plus a summary far smaller than them.
-  uintmax_t bytes = 1u << 20;
+  uintmax_t bytes = 0;
   std::set<std::string> files;  // a shard holds many runs
   for (const auto& source : sources)
     if (files.insert(source.second).second) bytes += fs::file_size(source.second);
+  bytes += std::max<uintmax_t>(64 * 1024, bytes / 20);
   h5::require_free_space(output, bytes);
   h5::AtomicFile out(output);
   h5::Group root = out.file().root();
@@ -368,6 +369,7 @@ class Master {
   [[nodiscard]] bool serving() const { return serving_; }
   [[nodiscard]] bool served() const { return served_; }
   [[nodiscard]] const fs::path& checkpoints() const { return dir_; }
+  [[nodiscard]] int64_t finished_runs() const { return finished_; }
   void release_workers() {
     for (int r = 1; r < ranks_; ++r) {
       MPI_Recv(nullptr, 0, MPI_BYTE, r, kRequest, comm_, MPI_STATUS_IGNORE);
@@ -401,11 +403,15 @@ class Master {
   void prepare_checkpoints(const PlanInfo& info) {
     const fs::path stamp = dir_ / "fingerprint";
     if (fs::exists(dir_) && !fs::is_directory(dir_))
-      throw std::runtime_error("'" + dir_.string() + "' is not a directory, but fallens keeps the runs of an unfinished ensemble there: remove it or choose another output");
+      throw std::runtime_error("'" + dir_.string() +
+                               "' is not a directory, but fallens keeps the runs of an unfinished ensemble "
+                               "there: remove it or choose another output");
     if (fs::is_directory(dir_) && fs::is_empty(dir_)) fs::remove(dir_);  // holds nothing to keep
     if (fs::exists(dir_)) {
       if (!fs::exists(stamp))
-        throw std::runtime_error("'" + dir_.string() + "' holds files that are not an ensemble's checkpoints (it has no fingerprint): remove it or choose another output");
+        throw std::runtime_error("'" + dir_.string() +
+                                 "' holds files that are not an ensemble's checkpoints (it has no "
+                                 "fingerprint): remove it or choose another output");
       if (!opt_.resume)
         throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of an unfinished ensemble: pass --resume to continue it, or remove the directory");
       std::ifstream in(stamp);
@@ -416,7 +422,21 @@ class Master {
       return;
     }
     fs::create_directories(dir_);
-    std::ofstream(stamp) << info.fingerprint << "\n";
+    // Whole or not at all: a stamp cut short by a full disk would make the directory read as
+    // another ensemble's on --resume.
+    const fs::path partial = stamp.string() + ".partial";
+    {
+      std::ofstream out(partial);
+      out << info.fingerprint << "\n";
+      out.close();
+      if (!out) {
+        const int err = errno;
+        fs::remove_all(dir_);
+        throw std::runtime_error("cannot write '" + stamp.string() + "': " +
+                                 (err != 0 ? std::generic_category().message(err) : "write failed"));
+      }
+    }
+    fs::rename(partial, stamp);
   }
 
   // Next run to hand out, or kStop.
@@ -608,9 +628,9 @@ int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_C
     std::cerr << "fallens: " << e.what() << "\n";
     // Before serving, the workers wait for their first assignment: release them. Once runs
     // are in flight there is no orderly way back, and the checkpoints stay for --resume.
-    if (master.serving() || master.served())
-      std::cerr << "fallens: the runs that had finished are kept in '" << master.checkpoints().string()
-                << "': resume with --resume\n";
+    if ((master.serving() || master.served()) && master.finished_runs() > 0)
+      std::cerr << "fallens: kept " << master.finished_runs() << " finished runs in '"
+                << master.checkpoints().string() << "': resume with --resume\n";
     if (master.serving()) MPI_Abort(comm, kExitUsage);
     if (!master.served()) master.release_workers();
     code = kExitUsage;

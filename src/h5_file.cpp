@@ -8,11 +8,10 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <string_view>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <string_view>
 #include <system_error>
 #include <type_traits>
 
@@ -586,10 +585,15 @@ void require_writable(const std::string& path) {
       fail("the existing file is not writable (" + std::generic_category().message(errno) + ")");
   }
   // Permission bits do not tell (root, ACLs, read-only mounts, quotas): really create a file,
-  // with a name longer than AtomicFile's temporary ("<path>.partial-<pid>"), so that a name
-  // too long for the file system fails here and not after the run.
-  static std::atomic<unsigned> counter{0};
-  const std::string probe = path + ".partial-" + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  // under AtomicFile's own temporary name ("<path>.partial-<pid>"), so that a name too long for
+  // the file system fails here and not after the run. One that exists is a dead writer's
+  // leftover, which AtomicFile truncates: the directory decides.
+  const std::string probe = path + ".partial-" + std::to_string(::getpid());
+  if (::access(probe.c_str(), F_OK) == 0) {
+    if (::access(dir.c_str(), W_OK) != 0)
+      fail("directory '" + dir + "' is not writable (" + std::generic_category().message(errno) + ")");
+    return;
+  }
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0 && errno == ENAMETOOLONG)
     fail("the name is too long for the file system (with the temporary suffix '.partial-<pid>')");
@@ -609,7 +613,10 @@ void require_free_space(const std::string& path, uintmax_t bytes) {
   if (ec || room.available >= bytes) return;  // unknown room: the write itself will tell
   const auto mb = [](uintmax_t b) {
     char text[32];
-    std::snprintf(text, sizeof text, "%.1f MB", static_cast<double>(b) / 1e6);
+    if (b < 1000000)
+      std::snprintf(text, sizeof text, "%.0f kB", static_cast<double>(b) / 1e3);
+    else
+      std::snprintf(text, sizeof text, "%.1f MB", static_cast<double>(b) / 1e6);
     return std::string(text);
   };
   throw Error("cannot write output '" + path + "': it needs about " + mb(bytes) + " and '" +

@@ -318,7 +318,8 @@ std::vector<Crack> read_cracks(const h5::Group& g) {
   const auto series_t = g.read_doubles("series_t"), series_width = g.read_doubles("series_width");
   const size_t n = t_open.size();
   if (height.size() != n || relative_height.size() != n || t_close.size() != n ||
-      stable.size() != n || predicted_stable.size() != n || lasting.size() != n || start.size() != n + 1 || series_t.size() != series_width.size())
+      stable.size() != n || predicted_stable.size() != n || lasting.size() != n || start.size() != n + 1 ||
+      series_t.size() != series_width.size())
     bad_layout(g, "crack columns of different lengths");
   std::vector<Crack> cracks(n);
   for (size_t i = 0; i < n; ++i) {

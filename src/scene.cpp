@@ -15,8 +15,10 @@ double Scene::mass() const {
 }
 double Scene::inertia() const { return kInertiaFactor * mass() * radius() * radius(); }
 double Scene::time_unit() const {
-  // The fastest of the scene's scales: a weak gravity must not hide a fast gas from the
-  // watchdog, whose event-rate limit is per time unit.
+  // The fastest of the scene's scales. The watchdog's event-rate limit is per time unit, so a
+  // unit set by gravity alone stopped a fast gas under weak or no gravity as a runaway. A
+  // faster unit only loosens the limit by a constant factor, while a real runaway's rate
+  // grows without bound.
   const double d = particles.diameter;
   constexpr double kNone = std::numeric_limits<double>::infinity();
   double unit = gravity > 0.0 ? std::sqrt(d / gravity) : kNone;

@@ -420,12 +420,18 @@ std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Sc
     const auto profiles = static_cast<double>(m.pressure.profile_times.size());
     // Per wall a series per segment and a profile per time; the total series; the bottoms.
     const double values = (2.0 * segments + 1.0) * samples + (2.0 * profiles + 1.0) * segments;
+    // The culprit: a long fall (the wall below the piston, g t_end^2 / 2 deep, outgrows the
+    // pile), else fine sampling in time, else fine segments.
+    const WallSpan span = wall_span(s);
+    const bool long_fall = -span.lo > span.hi;
     const bool finer_in_time = samples >= segments;
     out.push_back({values,
-                   finer_in_time ? blamed(r, root, {"measure.pressure.series_dt", "protocol.t_end",
-                                                    "measure.pressure.segment_layers", "measure.pressure", "measure"})
-                                 : blamed(r, root, {"measure.pressure.segment_layers", "measure.pressure.series_dt",
-                                                    "protocol.t_end", "measure.pressure", "measure"}),
+                   long_fall       ? blamed(r, root, {"protocol.t_end", "measure.pressure.series_dt",
+                                                      "measure.pressure.segment_layers", "measure.pressure", "measure"})
+                   : finer_in_time ? blamed(r, root, {"measure.pressure.series_dt", "protocol.t_end",
+                                                      "measure.pressure.segment_layers", "measure.pressure", "measure"})
+                                   : blamed(r, root, {"measure.pressure.segment_layers", "measure.pressure.series_dt",
+                                                      "protocol.t_end", "measure.pressure", "measure"}),
                    "the wall-pressure series", "raise series_dt or segment_layers, or shorten protocol.t_end"});
   }
   if (m.packing.enabled) {
@@ -494,15 +500,16 @@ Scene read_geometry(const Reader& r, const Fields& top) {
   const Fields particles(r, section(top, "particles"), kParticleKeys);
   s.particles.diameter = particles.number("diameter", s.particles.diameter, Range::kPositive);
   s.particles.density = particles.number("density", s.particles.density, Range::kPositive);
-  // Beyond physical grains the arithmetic fails, not the physics: a reduced mass m^2 / 2m
-  // overflows at 1e300 kg/m^3, subnormal masses lose their digits, and nanometre grains fall
-  // millions of diameters, so such a run ends in a watchdog stop instead of a result.
+  // Plausible grains and materials. Far outside them the arithmetic fails before the physics
+  // does (a reduced mass m^2 / 2m overflows near 1e300 kg/m^3, subnormal masses lose their
+  // digits, collision times of 1e-20 m grains fall below the clock's resolution), and such runs
+  // ended in a watchdog stop instead of a result.
   if (const Item* d = particles.get("diameter"))
     r.require(*d, s.particles.diameter >= 1e-6 && s.particles.diameter <= 10.0,
               "must be in [1e-6, 10] m (grains from a micron to ten metres)");
   if (const Item* rho = particles.get("density"))
     r.require(*rho, s.particles.density >= 1e-3 && s.particles.density <= 1e6,
-              "must be in [1e-3, 1e6] kg/m^3 (it sets the unit of mass only)");
+              "must be in [1e-3, 1e6] kg/m^3 (plausible materials; it sets the unit of mass only)");
   const double d = s.particles.diameter;
   const Scale scale{d, 0.0};
 

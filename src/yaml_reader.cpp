@@ -28,14 +28,24 @@ std::string describe(const YAML::Node& node) {
   return "'" + shown(node.Scalar()) + "'";
 }
 
-// The length of the well-formed UTF-8 sequence of two to four bytes at `at`, 0 if there is none:
-// enough to keep names such as "μ_w" readable and tell them from binary bytes.
+// The length of the well-formed UTF-8 sequence of two to four bytes at `at` that a terminal
+// prints as a character, 0 if there is none: names such as "μ_w" stay readable, while binary
+// bytes, ill-formed sequences (overlong, surrogates, beyond U+10FFFF) and characters that
+// steer a terminal (C1 controls such as CSI U+009B, bidi overrides U+202A-E and U+2066-9) are
+// escaped byte by byte.
 static size_t utf8_sequence(std::string_view text, size_t at) {
   const auto lead = static_cast<unsigned char>(text[at]);
   const size_t n = lead < 0xC2 ? 0 : lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : lead < 0xF5 ? 4 : 0;
   if (n == 0 || at + n > text.size()) return 0;
-  for (size_t k = 1; k < n; ++k)
-    if ((static_cast<unsigned char>(text[at + k]) & 0xC0) != 0x80) return 0;
+  uint32_t code = lead & (0x7F >> n);
+  for (size_t k = 1; k < n; ++k) {
+    const auto byte = static_cast<unsigned char>(text[at + k]);
+    if ((byte & 0xC0) != 0x80) return 0;
+    code = (code << 6) | (byte & 0x3F);
+  }
+  const uint32_t least[] = {0, 0, 0x80, 0x800, 0x10000};
+  if (code < least[n] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return 0;
+  if (code <= 0x9F || (code >= 0x202A && code <= 0x202E) || (code >= 0x2066 && code <= 0x2069)) return 0;
   return n;
 }
 

@@ -238,8 +238,8 @@ TEST(Engine, DenseDissipativePileWithoutTcModelStopsWithCollapse) {
   EXPECT_LT(span, 1e4 * s.time_unit() / (1e6 * kDensePile));
   std::ostringstream expected;
   expected << "10000 events within " << span << " s at t = " << stop.time
-           << " s (limit 1e+06 events per particle per sqrt(d/g)); the TC model is off (t_c = 0) in a "
-              "dissipative phase";
+           << " s (limit 1e+06 events per particle per time unit of " << s.time_unit()
+           << " s); the TC model is off (t_c = 0) in a dissipative phase";
   EXPECT_EQ(stop.message, expected.str());
 }
 
@@ -566,7 +566,7 @@ TEST(Engine, EventRateBeyondTheLimitStopsAsRunaway) {
   EXPECT_LT(span, 1e4 * s.time_unit() / (1.0 * 200));
   std::ostringstream expected;
   expected << "10000 events within " << span << " s at t = " << stop.time
-           << " s (limit 1 events per particle per sqrt(d/g))";
+           << " s (limit 1 events per particle per time unit of " << s.time_unit() << " s)";
   EXPECT_EQ(stop.message, expected.str());
 }
 
@@ -582,7 +582,10 @@ TEST(Engine, BallAtRestOnThePistonStopsAsTimeStuck) {
   EXPECT_EQ(to_string(stop.status), "time_stuck");
   EXPECT_EQ(stop.time, 0.0);
   EXPECT_EQ(e.time(), 0.0);
-  EXPECT_EQ(stop.message, "10000 events within 0 s at t = 0 s (limit 1e+06 events per particle per sqrt(d/g))");
+  std::ostringstream expected;  // sqrt(d/g): the ball has no speed
+  expected << "10000 events within 0 s at t = 0 s (limit 1e+06 events per particle per time unit of "
+           << std::sqrt(s.particles.diameter / s.gravity) << " s)";
+  EXPECT_EQ(stop.message, expected.str());
   // The 10^4-th event is the one the watchdog refused: 9999 collisions were made.
   EXPECT_EQ(e.counters().piston_collisions, 9999);
   EXPECT_EQ(e.snapshot().vy[0], 0.0);

@@ -333,7 +333,8 @@ TEST(EnsemblePlan, SetEntriesMayNotWipeEachOtherOut) {
             "ens.yaml:7: sweep[1].key: 'particles.layers' and the swept 'particles.count' are the same "
             "quantity; sweep one of them");
   // Different quantities side by side are fine.
-  EXPECT_EQ(plan_of(kTiny + "set: {contacts.eps: 0.5, contacts.mu: 0.1, width_d: 12}\n").runs.at(0).scene.pair.eps, 0.5);
+  const EnsemblePlan fine = plan_of(kTiny + "set: {contacts.eps: 0.5, contacts.mu: 0.1, width_d: 12}\n");
+  EXPECT_EQ(fine.runs.at(0).scene.pair.eps, 0.5);
 }
 
 TEST(EnsemblePlan, SecondDocumentIsRefused) {

@@ -289,6 +289,17 @@ TEST_F(H5File, RequireWritableRefusesANameWhoseTemporaryIsTooLong) {
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
+// An immutable output (chattr +i) cannot be renamed over: refused before the run, not after.
+TEST_F(H5File, RequireWritableRefusesAnImmutableExistingFile) {
+  const std::string p = at("frozen.h5");
+  std::ofstream(p) << "x";
+  if (std::system(("chattr +i '" + p + "' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "no chattr +i on this file system";
+  const std::string message = error_of([&] { fallens::h5::require_writable(p); });
+  std::system(("chattr -i '" + p + "'").c_str());
+  EXPECT_EQ(message, "cannot write output '" + p + "': the existing file is not writable (Operation not permitted)");
+}
+
 TEST_F(H5File, RequireFreeSpaceNamesWhatIsNeededAndWhatIsFree) {
   EXPECT_NO_THROW(fallens::h5::require_free_space(at("out.h5"), 1));
   const std::string message = error_of([&] { fallens::h5::require_free_space(at("out.h5"), uintmax_t{1} << 62); });

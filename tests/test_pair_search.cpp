@@ -23,13 +23,14 @@ struct Scene {
 
 // A particle at the origin and `count` neighbours around it at distances 1..1.6 (sigma = 1),
 // each with its own time stamp, random velocities, and gravity acting on everyone.
-Scene random_scene(std::mt19937_64& rng, int count, double gravity) {
+// With `touching_first`, the first candidate overlaps by round-off at time 1 (r = 1 - 1e-12).
+Scene random_scene(std::mt19937_64& rng, int count, double gravity, bool touching_first = false) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Scene s;
   s.self = FlightState{0.0, 0.0, 2.0 * u(rng) - 1.0, 2.0 * u(rng) - 1.0, 1.0};
   s.records.assign(static_cast<size_t>(count + 3) * kStride, -7.0);  // padding must not be read
   for (int k = 0; k < count; ++k) {
-    const double phi = 2.0 * M_PI * u(rng), r = 1.0 + 0.6 * u(rng);
+    const double phi = 2.0 * M_PI * u(rng), r = touching_first && k == 0 ? 1.0 - 1e-12 : 1.0 + 0.6 * u(rng);
     const double t_own = 1.0 - 0.2 * u(rng);  // last event up to 0.2 earlier
     const double vx = 2.0 * u(rng) - 1.0, vy = 2.0 * u(rng) - 1.0;
     // Place it at distance r at time 1, then fly it back to its own time.
@@ -82,7 +83,8 @@ TEST(PairSearch, ScalarAgreesWithThePairPredictor) {
     const double best_in = trial % 3 == 0 ? 0.05 : kNever;
     double best_ref = best_in, best = best_in;
     const int32_t ref = brute_force(s, 9.81, best_ref);
-    const int32_t got = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, 9.81, 1.0, 0.0, best);
+    const int32_t got =
+        earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, 9.81, 1.0, 0.0, best);
     ASSERT_EQ(got, ref) << "trial " << trial;
     if (ref >= 0) {
       ++found;
@@ -161,10 +163,14 @@ void expect_same_as_scalar(decltype(&earliest_pair_contact_scalar) vector_form) 
   for (int trial = 0; trial < 20000; ++trial) {
     const int count = 1 + trial % 15;
     const double g = trial % 2 ? 9.81 : 0.0;
-    const Scene s = random_scene(rng, count, g);
+    const Scene s = random_scene(rng, count, g, trial % 3 == 0);
     double best_s = trial % 4 == 0 ? 0.05 : kNever, best_v = best_s;
-    const int32_t a = earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, 0.0, best_s);
-    const int32_t b = vector_form(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, 0.0, best_v);
+    // Every third trial a touching first candidate and a floor that turns the slower half of
+    // such approaches away (|b| < 0.5 of speeds up to ~2).
+    const double floor = trial % 3 == 0 ? 0.5 : 0.0;
+    const int32_t a =
+        earliest_pair_contact_scalar(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, floor, best_s);
+    const int32_t b = vector_form(s.self, s.records.data(), kStride, s.ids.data(), count, g, 1.0, floor, best_v);
     ASSERT_EQ(a, b) << "trial " << trial;
     if (a >= 0) {
       EXPECT_NEAR(best_v, best_s, 1e-12 * best_s + 1e-15) << "trial " << trial;

@@ -486,9 +486,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:2: syntax: a second YAML document starts here; a file holds one"},
         BadInput{"EmptySecondDocument", "gravity: 9.81\n...\n---\n",
                  "bad.yaml:3: syntax: a second YAML document starts here; a file holds one"},
+        BadInput{"PressureSeriesOfAVeryLongFall", "protocol: {t_end: 1e4}\nmeasure: {pressure: {}}\n",
+                 "bad.yaml:1: protocol.t_end: the wall-pressure series would hold 1.2e+19 values (limit "
+                 "1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
         BadInput{"DensityBeyondArithmetic", "particles: {density: 1e300}\n",
-                 "bad.yaml:1: particles.density: must be in [1e-3, 1e6] kg/m^3 (it sets the unit of "
-                 "mass only), got 1e300"},
+                 "bad.yaml:1: particles.density: must be in [1e-3, 1e6] kg/m^3 (plausible materials; it "
+                 "sets the unit of mass only), got 1e300"},
         BadInput{"DiameterBelowAMicron", "particles:\n  diameter: 1e-20\n",
                  "bad.yaml:2: particles.diameter: must be in [1e-6, 10] m (grains from a micron to "
                  "ten metres), got 1e-20"},
@@ -527,5 +530,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "(limit 1e+08); the most, 5e+07, in the top-of-pile series: raise dt or shorten "
                  "protocol.t_end"},
         BadInput{"ControlAndNonUtf8BytesEscaped", "gravity: \x01\xfe\x7f \xc2\xb5g\n",
-                 "bad.yaml:1: gravity: must be a number, got '\\x01\\xFE\\x7F \xc2\xb5g'"}),
+                 "bad.yaml:1: gravity: must be a number, got '\\x01\\xFE\\x7F \xc2\xb5g'"},
+        // C1 CSI (U+009B), a bidi override (U+202E), an overlong '/' and a surrogate: escaped.
+        BadInput{"TerminalControlsAndIllFormedUtf8Escaped",
+                 "gravity: \"\\u009B31m\\u202Ex\"\n",
+                 "bad.yaml:1: gravity: must be a number, got '\\xC2\\x9B31m\\xE2\\x80\\xAEx'"},
+        BadInput{"OverlongAndSurrogateUtf8Escaped", "gravity: \xc0\xaf\xed\xa0\x80\n",
+                 "bad.yaml:1: gravity: must be a number, got '\\xC0\\xAF\\xED\\xA0\\x80'"}),
     [](const testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });

@@ -164,9 +164,10 @@ class Engine {
 
   Scene scene_;
   double radius_, sigma_, mass_, inertia_, gravity_, width_, time_unit_;
-  // Touching pairs approaching slower than kRoundOffSpeed times the scene's speed unit
-  // d / time_unit do not collide (time_to_pair_contact): b = r.v below sigma times that speed.
-  static constexpr double kRoundOffSpeed = 1e-12;
+  // Touching pairs approaching slower than kRoundOffApproach times the scene's speed unit
+  // d / time_unit do not collide (time_to_pair_contact): |b| = |r.v| below sigma times that
+  // speed (min_approach_, in m^2/s). kRoundOffApproach is a fraction.
+  static constexpr double kRoundOffApproach = 1e-12;
   double min_approach_;
   double inv_sigma_, inv_mass_;
   double shell_half_width_;  // h, see neighbour_lists.hpp

@@ -152,7 +152,9 @@ class AtomicFile {
 };
 
 // Throws Error("cannot write output '<path>': <reason>") if the directory of path does not exist
-// or is not writable (tested by creating and removing a probe file there). Call before any work
+// or is not writable (tested by creating and removing AtomicFile's temporary there, so a name
+// too long for the file system is caught too), or if path exists and is a directory, not a
+// regular file (a pipe, a device) or not writable (read-only, chattr +i). Call before any work
 // starts so a long run does not fail at its very end.
 void require_writable(const std::string& path);
 

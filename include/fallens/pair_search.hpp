@@ -2,14 +2,15 @@
 // The earliest contact of one particle with the particles on its neighbour list: the inner
 // loop of every prediction. Each candidate is flown to this particle's time (exact parabolas;
 // gravity cancels in the relative motion, so the contact time is the root of the quadratic in
-// time_to_pair_contact, with its round-off floor `min_approach` on b = r.v for touching pairs)
-// and the earliest root below `best` wins; on equal times the earlier entry of the list wins. Particles are read from an array of records of `stride` doubles
-// whose first five are x, y, vx, vy and the record's own time t.
+// time_to_pair_contact, with its round-off floor `min_approach` on |b| = |r.v| for touching
+// pairs) and the earliest root below `best` wins; on equal times the earlier entry of the list
+// wins. Particles are read from an array of records of `stride` doubles whose first five are
+// x, y, vx, vy and the record's own time t.
 // Two forms, chosen at compile time: a scalar loop that rejects most candidates before the
 // square root, and on AVX2 machines four candidates at a time with no branch per candidate.
 // They agree to round-off, not bit for bit (the vector form fuses multiply-adds; a near tie
-// can go to another candidate), so a run's bits depend on the build's instruction set. (An AVX-512 form with gathers, eight at a time, measured no faster
-// here: a list holds about six.)
+// can go to another candidate), so a run's bits depend on the build's instruction set. (An
+// AVX-512 form with gathers, eight at a time, measured no faster here: a list holds about six.)
 #include <cmath>
 #include <cstdint>
 

@@ -36,7 +36,7 @@ struct ProtocolSpec {
 struct StabilitySpec {
   double t_c = 1e-6;                  // s, TC model duration (Luding & McNamara 1998); 0 = off
   double overlap_tolerance = 1e-6;    // largest overlap allowed, in units of d
-  double max_rate_per_particle = 1e6; // events per particle per sqrt(d/g) before a runaway
+  double max_rate_per_particle = 1e6; // events per particle per time_unit() before a runaway
   int64_t max_events = 0;             // 0 = no limit
 };
 

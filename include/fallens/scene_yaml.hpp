@@ -47,7 +47,7 @@
 //   stability:
 //     t_c: 1e-6                   # s, >= 0; TC model duration, 0 = off
 //     overlap_tolerance_d: 1e-6   # > 0
-//     max_rate_per_particle: 1e6  # > 0, events per particle per sqrt(d/g)
+//     max_rate_per_particle: 1e6  # > 0, events per particle per time unit (Scene::time_unit)
 //     max_events: 0               # >= 0, 0 = no limit
 //   measure: all                  # everything with its defaults, or a mapping in which a
 //                                 # present entry (even `top: {}`) is on and an absent one off:

@@ -176,20 +176,32 @@ if mount -t tmpfs -o size=16k tmpfs tiny 2>/dev/null; then
   got=$?
   set -e
   [ "$got" -eq 2 ] || fail "ensemble onto a full disk: exit $got: $(cat out.txt err.txt)"
+  # A run file of small.yaml (~30 kB) does not fit: no run is kept, so no --resume hint.
   grep -qx "fallens: cannot write checkpoint 'tiny/ens.h5.d/run-00000[01].h5.partial': No space left on device" err.txt \
     || fail "ensemble onto a full disk said: $(cat err.txt)"
-  grep -qx "fallens: the runs that had finished are kept in 'tiny/ens.h5.d': resume with --resume" err.txt \
-    || fail "ensemble onto a full disk did not say where its runs are: $(cat err.txt)"
+  ! grep -q "kept" err.txt || fail "ensemble onto a full disk claims kept runs: $(cat err.txt)"
   [ -z "$(find tiny -name '*.partial*')" ] && [ ! -e tiny/ens.h5 ] || fail "ensemble onto a full disk left: $(find tiny)"
-  rm -rf tiny/ens.h5.d
+  # With room again, --resume takes the checkpoint directory up: its fingerprint is whole.
+  mount -o remount,size=4m tiny
+  expect 0 "wrote tiny/ens.h5 (2 of 2 runs)" -- "$FALLENS" ens.yaml -o tiny/ens.h5 --resume
+  rm -rf tiny/*
+  mount -o remount,size=16k tiny
   set +e
   "$FALLENS" merge tiny/m.h5 sh.h5 sh1.h5 >out.txt 2>err.txt
   got=$?
   set -e
   [ "$got" -eq 2 ] || fail "merge onto a full disk: exit $got: $(cat out.txt err.txt)"
-  grep -qx "fallens: cannot write output 'tiny/m.h5': it needs about 1.[0-9] MB and 'tiny' has 0.0 MB free" err.txt \
-    || fail "merge onto a full disk said: $(cat err.txt)"
+  # The room it asks for: the shards' bytes and a margin of max(64 KiB, 5 %).
+  need=$(( $(stat -c %s sh.h5) + $(stat -c %s sh1.h5) + 65536 ))
+  need_kb=$(awk -v b="$need" 'BEGIN { printf "%.0f", b / 1e3 }')
+  grep -qx "fallens: cannot write output 'tiny/m.h5': it needs about $need_kb kB and 'tiny' has [0-9]* kB free" err.txt \
+    || fail "merge onto a full disk said: $(cat err.txt) (expected about $need_kb kB)"
   [ -z "$(ls -A tiny)" ] || fail "merge onto a full disk left: $(ls -A tiny)"
+  # Not even the checkpoint directory's fingerprint fits: the directory goes again (a stamp cut
+  # short would read as another ensemble's on --resume).
+  dd if=/dev/zero of=tiny/fill bs=1k 2>/dev/null || true
+  expect 2 "cannot write 'tiny/ens.h5.d/fingerprint': No space left on device" -- "$FALLENS" ens.yaml -o tiny/ens.h5
+  [ ! -e tiny/ens.h5.d ] || fail "a checkpoint directory without its fingerprint was left"
   umount tiny
 else
   echo "skip: the full-disk cases (cannot mount a tmpfs here)"
