@@ -63,9 +63,10 @@ def cracks(g):
     if "cracks" not in g:
         return []
     c = g["cracks"]
-    return [dict(t_open=float(t), h=float(h), stable=bool(st), t_close=float(tc), predicted=bool(pr))
-            for t, h, st, tc, pr in zip(c["t_open"][()], c["relative_height"][()], c["stable"][()],
-                                        c["t_close"][()], c["predicted_stable"][()])]
+    return [dict(t_open=float(t), h=float(h), stable=bool(st), t_close=float(tc), predicted=bool(pr),
+                 lasting=bool(la))
+            for t, h, st, tc, pr, la in zip(c["t_open"][()], c["relative_height"][()], c["stable"][()],
+                                            c["t_close"][()], c["predicted_stable"][()], c["lasting"][()])]
 
 
 def crack_widths(g):
@@ -271,12 +272,22 @@ def claim_strip(f):
         fc = [c for c in (first_crack(g) for g in gs) if c]
         rows.append(dict(label=labels(f)[p], runs=len(gs), runs_with_crack=len(fc),
                          first_height=mean_se([c["h"] for c in fc]),
-                         cracks_per_run=mean_se([len(cracks(g)) for g in gs]),
+                         cracks_per_run=mean_se([len(cracks(g)) for g in gs]), lasting=lasting_cracks(gs),
                          stable=sum(c["stable"] for g in gs for c in cracks(g))))
     for r in rows[1:]:
         r["shift_from_first_point"] = r["first_height"][0] - rows[0]["first_height"][0]
         r["shift_se"] = z_diff(r["first_height"], rows[0]["first_height"])
     return dict(points=rows, fall=fall_at_first_crack(list(runs(f))))
+
+
+def lasting_cracks(groups):
+    """2. Cracks open 0.4 sqrt(d/g) or more (cracks/lasting): how many, and how many below h0/2."""
+    all_c = [c for g in groups for c in cracks(g)]
+    lasting = [c for c in all_c if c["lasting"]]
+    below = sum(c["h"] < 0.5 for c in lasting)
+    return dict(cracks=len(all_c), lasting=len(lasting), below_half=below,
+                below_half_z=binomial_z(below, len(lasting)) if lasting else math.nan,
+                heights=sorted(round(c["h"], 3) for c in lasting))
 
 
 def grown_cracks(files):
@@ -339,7 +350,7 @@ def seed_runs(paths):
         gam = [float(g.attrs["fall_gamma"]) for g in gs]
         t_end = [float(g.attrs["end_time"]) for g in gs]
         return dict(runs=len(gs), gamma=mean_se(gam), gamma_range=[min(gam), max(gam)],
-                    cracks_per_run=mean_se([len(cracks(g)) for g in gs]),
+                    cracks_per_run=mean_se([len(cracks(g)) for g in gs]), lasting=lasting_cracks(gs),
                     whole_fall_fits=sum(float(g.attrs["fall_t_fit_end"]) >= te - 1e-9 for g, te in zip(gs, t_end)),
                     shape=crack_shape(gs), wide=wide_cracks(gs), product_law=product_law(gs))
     finally:
@@ -359,6 +370,7 @@ def report(d):
         R["roughness"] = claim_roughness(files["wall-roughness"])
         R["strip"] = claim_strip(files["engraved-strip"])
         R["grown"] = grown_cracks(files)
+        R["lasting"] = {name: lasting_cracks(list(runs(f))) for name, f in files.items()}
     finally:
         for f in files.values():
             f.close()
