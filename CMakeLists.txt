@@ -83,6 +83,7 @@ if(FALLENS_NATIVE AND TARGET test_pair_search)
   target_compile_options(test_pair_search PRIVATE -march=native)  # the engine's vector form
 endif()
 fallens_add_test(test_stress SOURCES tests/test_stress.cpp LIBS fallens_measurements LABELS stress)
+fallens_add_test(test_fuzz_scenes SOURCES tests/test_fuzz_scenes.cpp LIBS fallens_config LABELS stress)
 
 # Studies that print figures (not tests): error against run time for t_c, and feature costs.
 add_executable(fallens-tc-study bench/bench_tc_study.cpp)
