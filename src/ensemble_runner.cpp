@@ -20,6 +20,8 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string>
+#include <string_view>
 #include <system_error>
 #include <thread>
 
@@ -93,21 +95,27 @@ RunImage compute_run(const PlannedRun& run) {
 fs::path checkpoint_dir(const std::string& output) { return fs::path(output + ".d"); }
 fs::path checkpoint_path(const fs::path& dir, int64_t index) { return dir / ("run-" + run_name(index) + ".h5"); }
 
-void write_checkpoint(const fs::path& dir, const RunImage& image) {
-  const fs::path final_path = checkpoint_path(dir, image.index);
-  const fs::path tmp = final_path.string() + ".partial";
+// Writes `bytes` to `path` whole or not at all: to "<path>.partial", renamed once closed. On
+// failure (a full disk) the temporary goes and the error names `what`, the path and the reason.
+void write_whole(const fs::path& path, std::string_view bytes, const std::string& what) {
+  const fs::path tmp = path.string() + ".partial";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(image.bytes.data()), static_cast<std::streamsize>(image.bytes.size()));
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     f.close();
     if (!f) {
       const int err = errno;
       fs::remove(tmp);
-      throw std::runtime_error("cannot write checkpoint '" + tmp.string() + "': " +
+      throw std::runtime_error("cannot write " + what + "'" + path.string() + "': " +
                                (err != 0 ? std::generic_category().message(err) : "write failed"));
     }
   }
-  fs::rename(tmp, final_path);
+  fs::rename(tmp, path);
+}
+
+void write_checkpoint(const fs::path& dir, const RunImage& image) {
+  const std::string_view bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
+  write_whole(checkpoint_path(dir, image.index), bytes, "checkpoint ");
 }
 
 // Fingerprint of what an ensemble computes: checkpoints of another plan are never mixed in.
@@ -422,21 +430,14 @@ class Master {
       return;
     }
     fs::create_directories(dir_);
-    // Whole or not at all: a stamp cut short by a full disk would make the directory read as
-    // another ensemble's on --resume.
-    const fs::path partial = stamp.string() + ".partial";
-    {
-      std::ofstream out(partial);
-      out << info.fingerprint << "\n";
-      out.close();
-      if (!out) {
-        const int err = errno;
-        fs::remove_all(dir_);
-        throw std::runtime_error("cannot write '" + stamp.string() + "': " +
-                                 (err != 0 ? std::generic_category().message(err) : "write failed"));
-      }
+    // Whole or not at all, and without it no directory: a stamp cut short by a full disk would
+    // make the directory read as another ensemble's on --resume.
+    try {
+      write_whole(stamp, info.fingerprint + "\n", "");
+    } catch (...) {
+      fs::remove_all(dir_);
+      throw;
     }
-    fs::rename(partial, stamp);
   }
 
   // Next run to hand out, or kStop.

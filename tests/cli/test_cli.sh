@@ -177,7 +177,7 @@ if mount -t tmpfs -o size=16k tmpfs tiny 2>/dev/null; then
   set -e
   [ "$got" -eq 2 ] || fail "ensemble onto a full disk: exit $got: $(cat out.txt err.txt)"
   # A run file of small.yaml (~30 kB) does not fit: no run is kept, so no --resume hint.
-  grep -qx "fallens: cannot write checkpoint 'tiny/ens.h5.d/run-00000[01].h5.partial': No space left on device" err.txt \
+  grep -qx "fallens: cannot write checkpoint 'tiny/ens.h5.d/run-00000[01].h5': No space left on device" err.txt \
     || fail "ensemble onto a full disk said: $(cat err.txt)"
   ! grep -q "kept" err.txt || fail "ensemble onto a full disk claims kept runs: $(cat err.txt)"
   [ -z "$(find tiny -name '*.partial*')" ] && [ ! -e tiny/ens.h5 ] || fail "ensemble onto a full disk left: $(find tiny)"
