@@ -247,6 +247,17 @@ T get_attr(const Group& g, const std::string& name) {
   return v;
 }
 
+// AtomicFile's temporary for `final_path`, which require_writable probes under the same name.
+std::string temporary_path(const std::string& final_path) {
+  return final_path + ".partial-" + std::to_string(::getpid());
+}
+
+// The directory an output goes into: its parent, or "." for a bare file name.
+std::string directory_of(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return dir.empty() ? "." : dir;
+}
+
 herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
   try {
     static_cast<std::vector<std::string>*>(out)->emplace_back(name);
@@ -532,7 +543,7 @@ void File::close() {
 // ---------------------------------------------------------------------------------- AtomicFile
 
 AtomicFile::AtomicFile(std::string final_path)
-    : final_(std::move(final_path)), partial_(final_ + ".partial-" + std::to_string(::getpid())) {
+    : final_(std::move(final_path)), partial_(temporary_path(final_)) {
   require_writable(final_);
   // Strong close: commit() must not leave the file open through a Group the caller still holds.
   file_ = File::create(partial_, true);
@@ -565,12 +576,10 @@ void AtomicFile::commit() {
 // ---------------------------------------------------------------------------------- checks
 
 void require_writable(const std::string& path) {
-  namespace fs = std::filesystem;
   const auto fail = [&](const std::string& reason) {
     throw Error("cannot write output '" + path + "': " + reason);
   };
-  std::string dir = fs::path(path).parent_path().string();
-  if (dir.empty()) dir = ".";
+  const std::string dir = directory_of(path);
   struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) {
     if (errno == ENOENT || errno == ENOTDIR) fail("directory '" + dir + "' does not exist");
@@ -588,7 +597,7 @@ void require_writable(const std::string& path) {
   // under AtomicFile's own temporary name ("<path>.partial-<pid>"), so that a name too long for
   // the file system fails here and not after the run. One that exists is a dead writer's
   // leftover, which AtomicFile truncates: the directory decides.
-  const std::string probe = path + ".partial-" + std::to_string(::getpid());
+  const std::string probe = temporary_path(path);
   if (::access(probe.c_str(), F_OK) == 0) {
     if (::access(dir.c_str(), W_OK) != 0)
       fail("directory '" + dir + "' is not writable (" + std::generic_category().message(errno) + ")");
@@ -605,13 +614,11 @@ void require_writable(const std::string& path) {
 }
 
 void require_free_space(const std::string& path, uintmax_t bytes) {
-  namespace fs = std::filesystem;
-  fs::path dir = fs::path(path).parent_path();
-  if (dir.empty()) dir = ".";
+  const std::string dir = directory_of(path);
   std::error_code ec;
-  const fs::space_info room = fs::space(dir, ec);
+  const std::filesystem::space_info room = std::filesystem::space(dir, ec);
   if (ec || room.available >= bytes) return;  // unknown room: the write itself will tell
-  const auto mb = [](uintmax_t b) {
+  const auto size_text = [](uintmax_t b) {
     char text[32];
     if (b < 1000000)
       std::snprintf(text, sizeof text, "%.0f kB", static_cast<double>(b) / 1e3);
@@ -619,8 +626,8 @@ void require_free_space(const std::string& path, uintmax_t bytes) {
       std::snprintf(text, sizeof text, "%.1f MB", static_cast<double>(b) / 1e6);
     return std::string(text);
   };
-  throw Error("cannot write output '" + path + "': it needs about " + mb(bytes) + " and '" +
-              dir.string() + "' has " + mb(room.available) + " free");
+  throw Error("cannot write output '" + path + "': it needs about " + size_text(bytes) + " and '" +
+              dir + "' has " + size_text(room.available) + " free");
 }
 
 bool is_valid_hdf5(const std::string& path) {

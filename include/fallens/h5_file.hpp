@@ -158,9 +158,10 @@ class AtomicFile {
 // starts so a long run does not fail at its very end.
 void require_writable(const std::string& path);
 
-// Throws Error("cannot write output '<path>': it needs about X MB and ... has Y MB free") if the
-// file system of path's directory has less than `bytes` available. HDF5 1.10 crashes inside
-// H5Ocopy when a write fails mid-copy, so copies of known size check the room first.
+// Throws Error("cannot write output '<path>': it needs about X kB and '<dir>' has Y kB free",
+// in MB from 1 MB on) if the file system of path's directory has less than `bytes` available.
+// HDF5 1.10 crashes inside H5Ocopy when a write fails mid-copy, so copies of known size check
+// the room first.
 void require_free_space(const std::string& path, uintmax_t bytes);
 
 // True if path is an HDF5 file that opens read-only (a truncated file fails). Never throws or
