@@ -71,8 +71,10 @@ bool refused_under_mpirun(const std::string& what, const std::string& instead) {
   throw std::invalid_argument(what + ", but mpirun started it " + ranks + " times: " + instead);
 }
 
-// A whole string of decimal digits into a non-negative int (no sign, no blanks).
-bool parse_count(const std::string& text, int& value) {
+// A whole string of decimal digits into a non-negative integer (no sign, no blanks), false if
+// it is not one or does not fit.
+template <class Int>
+bool parse_count(const std::string& text, Int& value) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   return ec == std::errc() && end == text.data() + text.size();
@@ -155,8 +157,7 @@ int cmd_run(int argc, char** argv) {
                                            [](const std::string& v) {
                                              if (v.find('-') != std::string::npos) return "must be >= 0, got " + v;
                                              uint64_t parsed = 0;
-                                             const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), parsed);
-                                             return ec == std::errc() && end == v.data() + v.size()
+                                             return parse_count(v, parsed)
                                                         ? std::string()
                                                         : "must be an integer in 0 .. 18446744073709551615, got " + v;
                                            },
