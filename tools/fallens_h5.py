@@ -19,6 +19,43 @@ import numpy as np
 PLAIN_PARTS = ("packing", "pressure", "top", "blocks", "energy")
 
 
+class WrongFile(Exception):
+    """A readable HDF5 file that is not the kind of fallens file a tool reads; str() is the whole
+    one-line message, naming the file."""
+
+
+def error_text(e):
+    """The reason of an exception as one line: h5py's KeyErrors without their quotes, the first
+    line only of HDF5's multi-line reasons."""
+    reason = e.args[0] if isinstance(e, KeyError) and e.args else str(e)
+    return str(reason).splitlines()[0] if str(reason) else type(e).__name__
+
+
+def open_file(path):
+    """h5py.File(path, "r"), or OSError with a one-line reason: the OS's (No such file or
+    directory, Is a directory, Permission denied), "not an HDF5 file", or HDF5's first line."""
+    try:
+        with open(path, "rb"):
+            pass
+    except OSError as e:
+        raise OSError(e.strerror or str(e)) from None
+    if not h5py.is_hdf5(path):
+        raise OSError("not an HDF5 file")
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        raise OSError(error_text(e)) from None
+
+
+def kind(f):
+    """"run" for a `fallens run` file (/run), "ensemble" for an ensemble file (/runs), else None."""
+    if isinstance(f.get("run"), h5py.Group):
+        return "run"
+    if isinstance(f.get("runs"), h5py.Group):
+        return "ensemble"
+    return None
+
+
 def text(value):
     """A string attribute or dataset as str, whether HDF5 stored it fixed or variable length."""
     return value.decode("utf-8") if isinstance(value, bytes) else str(value)
@@ -80,9 +117,12 @@ def read_run(group):
 def read_run_file(path):
     """(run, parameters) of a single-run file: parameters holds diameter and gravity, and the box
     edges as width and height."""
-    with h5py.File(path, "r") as f:
-        if "run" not in f:
-            raise KeyError(f"{path} has no /run group: not a fallens run file")
+    with open_file(path) as f:
+        if kind(f) == "ensemble":
+            raise WrongFile(f"{path} is an ensemble file (/runs), not a run file (/run): draw it "
+                            f"with tools/plot_ensemble.py")
+        if kind(f) != "run":
+            raise WrongFile(f"{path} is not a fallens run file: it has no /run group")
         run = read_run(f["run"])
         params = attrs(f["parameters"]) if "parameters" in f else {}
         box = f.get("particles/pile/box")
@@ -91,18 +131,44 @@ def read_run_file(path):
     return run, params
 
 
+def save_figure(fig, path, **savefig_args):
+    """fig.savefig to path via a temporary name (PATH.partial-<pid>), renamed when whole, so a
+    failed write (full disk, bad format) leaves no file; OSError("cannot write PATH: REASON")."""
+    tmp = f"{path}.partial-{os.getpid()}"
+    fmt = os.path.splitext(path)[1][1:].lower() or None
+    try:
+        fig.savefig(tmp, format=fmt, **savefig_args)
+        os.replace(tmp, path)
+    except (OSError, ValueError) as e:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else error_text(e)
+        raise OSError(f"cannot write {path}: {reason}") from None
+
+
 def save_figures(figures, outdir):
     """Writes each (name, skipped, make) of a plotter's figure list as a PNG in outdir: `make()`
-    returns a matplotlib figure; a figure with a `skipped` reason is named and left out."""
+    returns a matplotlib figure; a figure with a `skipped` reason is named and left out. Raises
+    OSError("cannot ... PATH: REASON") if outdir or a figure cannot be written; the figures
+    written before stay (each is whole)."""
     import matplotlib.pyplot as plt
 
-    os.makedirs(outdir, exist_ok=True)
+    if os.path.exists(outdir) and not os.path.isdir(outdir):
+        raise OSError(f"cannot write to {outdir}: it exists and is not a directory")
+    try:
+        os.makedirs(outdir, exist_ok=True)
+    except OSError as e:
+        raise OSError(f"cannot create the output directory {outdir}: {e.strerror or e}") from None
     for name, skipped, make in figures:
         path = os.path.join(outdir, name)
         if skipped:
             print(f"skipped {name}: {skipped}")
             continue
         fig = make()
-        fig.savefig(path, dpi=150, bbox_inches="tight")
-        plt.close(fig)
+        try:
+            save_figure(fig, path, dpi=150, bbox_inches="tight")
+        finally:
+            plt.close(fig)
         print(path)

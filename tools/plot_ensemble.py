@@ -16,8 +16,8 @@ data:
                               with a 1/sqrt(CPU) guide (log-log)
 Prints the path of each figure written and why any was skipped.
 
-Exit status: 0 done (also if figures were skipped), 2 unreadable file, no /summary, or bad
-usage. Needs h5py and matplotlib: run it with /usr/bin/python3 (Debian python3-h5py,
+Exit status: 0 done (also if figures were skipped), 2 unreadable file, not an ensemble file,
+no /summary, unwritable OUTDIR, or bad usage. Needs h5py and matplotlib: run it with /usr/bin/python3 (Debian python3-h5py,
 python3-matplotlib).
 """
 import argparse
@@ -26,7 +26,6 @@ import os
 import sys
 
 try:
-    import h5py
     import matplotlib
     matplotlib.use("Agg")                      # files only, no display needed
     import matplotlib.pyplot as plt
@@ -51,9 +50,16 @@ def scalar(value):
 
 def read_summary(path):
     """(summary attributes, list of point dicts) of the file's /summary, points in id order."""
-    with h5py.File(path, "r") as f:
+    with fallens_h5.open_file(path) as f:
+        if fallens_h5.kind(f) == "run":
+            raise fallens_h5.WrongFile(f"{path} is a run file (/run), not an ensemble file "
+                                       f"(/runs): draw it with tools/plot_run.py")
+        if fallens_h5.kind(f) != "ensemble":
+            raise fallens_h5.WrongFile(f"{path} is not a fallens ensemble file: it has no /runs "
+                                       f"group")
         if "summary" not in f:
-            raise KeyError("no /summary group (has the ensemble finished?)")
+            raise fallens_h5.WrongFile(f"{path} has no /summary group (has the ensemble "
+                                       f"finished?)")
         s = f["summary"]
         top = {k: scalar(v) for k, v in s.attrs.items()}
         points = []
@@ -176,6 +182,10 @@ def has_history(p):
     return len(h) > 0 and np.any((p["cumulative_cpu_seconds"] > 0) & (h > 0) & np.isfinite(h))
 
 
+FIGURES = ("ensemble_cracks.png", "ensemble_psd.png", "ensemble_gamma0_vs_S0.png",
+           "ensemble_error_vs_cpu.png")
+
+
 def figures(top, points):
     """(file name, reason it is skipped or None, function drawing it) for each figure."""
     cracked = [p for p in points
@@ -183,6 +193,10 @@ def figures(top, points):
     spectra = [p for p in points if p["psd_runs"] > 0 and len(p["psd_frequency"]) > 1]
     fitted = [p for p in points if finite(p["gamma_mean"]) and finite(p["S0_mean"])]
     histories = [p for p in points if has_history(p)]
+    if not top.get("runs") or top.get("failed_runs") == top.get("runs"):
+        empty = ("the ensemble holds no runs" if not top.get("runs")
+                 else f"all {top['runs']} runs of the ensemble failed")
+        return [(name, empty, None) for name in FIGURES]
     return [
         ("ensemble_cracks.png", None if cracked else "no point has a crack",
          lambda: fig_cracks(cracked)),
@@ -196,7 +210,7 @@ def figures(top, points):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+    p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("ensemble", metavar="ENSEMBLE.h5")
     p.add_argument("-o", "--outdir", help="directory for the figures (default: next to "
@@ -204,11 +218,19 @@ def main(argv=None):
     args = p.parse_args(argv)
     try:
         top, points = read_summary(args.ensemble)
+    except fallens_h5.WrongFile as e:
+        print(f"plot_ensemble.py: {e}", file=sys.stderr)
+        return 2
     except (OSError, KeyError) as e:
-        print(f"plot_ensemble.py: cannot read {args.ensemble}: {e}", file=sys.stderr)
+        print(f"plot_ensemble.py: cannot read {args.ensemble}: {fallens_h5.error_text(e)}",
+              file=sys.stderr)
         return 2
     outdir = args.outdir or os.path.dirname(os.path.abspath(args.ensemble))
-    fallens_h5.save_figures(figures(top, points), outdir)
+    try:
+        fallens_h5.save_figures(figures(top, points), outdir)
+    except OSError as e:
+        print(f"plot_ensemble.py: {e}", file=sys.stderr)
+        return 2
     return 0
 
 

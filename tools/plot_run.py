@@ -11,7 +11,8 @@ Writes to OUTDIR (default: the directory of RUN.h5), each only if the run holds 
                       h_top(0) - Gamma g t^2 / 2 with the fitted Gamma (Fig. 6)
 Prints the path of each figure written and why any was skipped.
 
-Exit status: 0 done (also if figures were skipped), 2 unreadable file or bad usage.
+Exit status: 0 done (also if figures were skipped), 2 unreadable file, not a run file,
+unwritable OUTDIR or bad usage.
 Needs h5py and matplotlib: run it with /usr/bin/python3 (Debian python3-h5py,
 python3-matplotlib). Importable: the fig_* functions take the dicts of fallens_h5.read_run, so
 an ensemble plotter can draw one run of /runs/NNNNNN with them.
@@ -126,8 +127,15 @@ def fig_top(top, attrs, gravity, cracks=None):
 
 def figures(run, params):
     """(file name, why it is skipped or None, figure maker) for each figure of one run."""
+    attrs = run["attrs"]
+    failed = attrs.get("status", "ok") != "ok"
+
     def need(part, what):
-        return None if run[part] is not None else f"the run has no {part} data ({what})"
+        if run[part] is not None:
+            return None
+        if failed:      # a run that failed may lack measurements its scene asked for
+            what = f"the run failed: {attrs['status']}: {attrs.get('message', '')}"
+        return f"the run has no {part} data ({what})"
 
     snap = need("snapshots", "the scene did not ask for snapshots")
     if snap is None and run["snapshots"]["position"].size == 0:
@@ -147,18 +155,25 @@ def figures(run, params):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+    p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run", metavar="RUN.h5")
     p.add_argument("-o", "--outdir", help="directory for the figures (default: next to RUN.h5)")
     args = p.parse_args(argv)
     try:
         run, params = fallens_h5.read_run_file(args.run)
+    except fallens_h5.WrongFile as e:
+        print(f"plot_run.py: {e}", file=sys.stderr)
+        return 2
     except (OSError, KeyError) as e:
-        print(f"plot_run.py: cannot read {args.run}: {e}", file=sys.stderr)
+        print(f"plot_run.py: cannot read {args.run}: {fallens_h5.error_text(e)}", file=sys.stderr)
         return 2
     outdir = args.outdir or os.path.dirname(os.path.abspath(args.run))
-    fallens_h5.save_figures(figures(run, params), outdir)
+    try:
+        fallens_h5.save_figures(figures(run, params), outdir)
+    except OSError as e:
+        print(f"plot_run.py: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
