@@ -10,15 +10,20 @@ inside a subgroup named `timing` (wall time, CPU seconds, host: they differ from
 /particles and /observables are links to its /run). Numbers and strings must be exactly equal; NaN equals
 NaN. Each difference is printed as `RUN  OBJECT  REASON`.
 
-Exit status: 0 identical (prints `identical: K runs`), 1 differences, 2 unreadable file or
-bad usage. Needs h5py (Debian: python3-h5py, which belongs to /usr/bin/python3).
+Exit status: 0 identical (prints `identical: K runs`), 1 differences, 2 unreadable file, not
+a fallens file, a run file against an ensemble file, or bad usage. Needs h5py (Debian: python3-h5py, which belongs to /usr/bin/python3).
 """
 import argparse
 import sys
 
+import os
+
 try:
     import h5py
     import numpy as np
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import fallens_h5
 except ImportError as e:
     print(f"compare_runs.py: {e} (install python3-h5py, or run it with /usr/bin/python3)",
           file=sys.stderr)
@@ -155,7 +160,7 @@ def compare_run(ra, rb, report):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[1],
+    p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("a", metavar="A.h5")
     p.add_argument("b", metavar="B.h5")
@@ -164,10 +169,19 @@ def main():
     files = []
     for path in (args.a, args.b):
         try:
-            files.append(h5py.File(path, "r"))
+            files.append(fallens_h5.open_file(path))
         except OSError as e:
             print(f"compare_runs.py: cannot read {path}: {e}", file=sys.stderr)
             return 2
+        if fallens_h5.kind(files[-1]) is None:
+            print(f"compare_runs.py: {path} is not a fallens file: it has neither /runs (an "
+                  f"ensemble file) nor /run (a run file)", file=sys.stderr)
+            return 2
+    kinds = [fallens_h5.kind(f) for f in files]
+    if kinds[0] != kinds[1]:
+        print(f"compare_runs.py: {args.a} is {KIND_NAMES[kinds[0]]} and {args.b} "
+              f"{KIND_NAMES[kinds[1]]}: compare two files of one kind", file=sys.stderr)
+        return 2
     try:
         return compare(*files)
     except (OSError, RuntimeError, KeyError) as e:        # damaged objects inside a file
@@ -176,6 +190,7 @@ def main():
 
 
 RUN_FILE = "run"   # the one run of a `fallens run` file, at /run
+KIND_NAMES = {"run": "a run file (/run)", "ensemble": "an ensemble file (/runs)"}
 
 
 def run_groups(f):
