@@ -5,16 +5,47 @@
 
 For each t_c: the mean wall time per run (x) against the deviation of the mean Gamma_0 from the
 smallest t_c whose runs all completed (y), with the standard error over seeds as error bars.
+
+Exit status: 0 written, 1 no t_c completed all its runs, 2 unreadable or malformed CSV,
+unwritable output, or bad usage. Needs matplotlib (Debian python3-matplotlib).
 """
 import argparse
 import csv
 import math
+import os
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as e:
+    print(f"plot_tc_study.py: {e} (install python3-matplotlib, or run it with /usr/bin/python3)",
+          file=sys.stderr)
+    sys.exit(2)
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+COLUMNS = ("t_c", "status", "gamma", "wall_s")
+
+
+def read_rows(path):
+    """{t_c: [row, ...]} of the CSV, or ValueError/OSError with a one-line reason."""
+    rows = {}
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+        if missing:
+            raise ValueError(f"not a tc-study CSV (fallens-tc-study --csv): it lacks the "
+                             f"column(s) {', '.join(missing)}")
+        for r in reader:
+            try:
+                tc, _, _ = float(r["t_c"]), float(r["gamma"]), float(r["wall_s"])
+            except (TypeError, ValueError):
+                raise ValueError(f"line {reader.line_num}: t_c, gamma and wall_s must be "
+                                 f"numbers") from None
+            rows.setdefault(tc, []).append(r)
+    if not rows:
+        raise ValueError("no runs in it")
+    return rows
 
 
 def main():
@@ -22,10 +53,15 @@ def main():
     ap.add_argument("csv")
     ap.add_argument("-o", "--output", default="tc_study.png")
     a = ap.parse_args()
-    rows = {}
-    with open(a.csv) as f:
-        for r in csv.DictReader(f):
-            rows.setdefault(float(r["t_c"]), []).append(r)
+    try:
+        rows = read_rows(a.csv)
+    except OSError as e:
+        print(f"plot_tc_study.py: cannot read {a.csv}: {e.strerror or e}", file=sys.stderr)
+        return 2
+    except (ValueError, UnicodeDecodeError, csv.Error) as e:
+        reason = "not a text file" if isinstance(e, UnicodeDecodeError) else e
+        print(f"plot_tc_study.py: cannot read {a.csv}: {reason}", file=sys.stderr)
+        return 2
     stats = []
     for tc in sorted(rows):
         rs = rows[tc]
@@ -50,7 +86,17 @@ def main():
     ax.set_ylabel(f"|Gamma_0 - Gamma_0(t_c = {ref[0]:g})|  (reference: its stderr)")
     ax.set_title("TC model: error against run time (paper's scene)")
     fig.tight_layout()
-    fig.savefig(a.output, dpi=120)
+    # Via a temporary name, so a failed write (full disk, unknown format) leaves no file.
+    tmp = f"{a.output}.partial-{os.getpid()}"
+    try:
+        fig.savefig(tmp, dpi=120, format=os.path.splitext(a.output)[1][1:].lower() or None)
+        os.replace(tmp, a.output)
+    except (OSError, ValueError) as e:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else e
+        print(f"plot_tc_study.py: cannot write {a.output}: {reason}", file=sys.stderr)
+        return 2
     print(a.output)
     return 0
 
