@@ -8,7 +8,8 @@ DIR holds duran1996-aspect-ratio.h5, engraved-strip.h5 and wall-roughness.h5 (as
 docs/validation.md was run, paper.h5 (the paper scene, seed 1), seed1.h5 ... seed16.h5 (its
 seeds 1-16) and norescale.h5 (seed 1 without the rescale at t = 0); blocks for files that are
 absent are left out. Prints one block per claim with the measured figures; --json also writes
-them for tests and the docs.
+them for tests and the docs. Exit status: 0 done, 2 a missing, unreadable or failed ensemble
+file, an unwritable --json, or bad usage.
 """
 import argparse
 import glob
@@ -18,8 +19,16 @@ import os
 import re
 import sys
 
-import h5py
-import numpy as np
+try:
+    import h5py
+    import numpy as np
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import fallens_h5
+except ImportError as e:
+    print(f"validation_report.py: {e} (install python3-h5py, or run it with /usr/bin/python3)",
+          file=sys.stderr)
+    sys.exit(2)
 
 ENSEMBLES = ("duran1996-aspect-ratio.h5", "engraved-strip.h5", "wall-roughness.h5")
 
@@ -390,16 +399,45 @@ def main():
     ap.add_argument("dir")
     ap.add_argument("--json")
     a = ap.parse_args()
+    if not os.path.isdir(a.dir):
+        return fail("%s is not a directory" % a.dir if os.path.exists(a.dir)
+                    else "%s: no such directory" % a.dir)
     missing = [n for n in ENSEMBLES if not os.path.isfile(os.path.join(a.dir, n))]
     if missing:
-        sys.exit("validation_report.py: %s lacks %s (run the recipe in docs/validation.md first)"
-                 % (a.dir, ", ".join(missing)))
-    R = report(a.dir)
-    print(json.dumps(R, indent=1, default=float))
-    if a.json:
-        with open(a.json, "w") as out:
-            json.dump(R, out, indent=1, default=float)
+        return fail("%s lacks %s (run the recipe in docs/validation.md first)"
+                    % (a.dir, ", ".join(missing)))
+    for n in ENSEMBLES:
+        path = os.path.join(a.dir, n)
+        try:
+            with fallens_h5.open_file(path) as f:
+                if fallens_h5.kind(f) != "ensemble" or "summary" not in f:
+                    return fail("%s is not a fallens ensemble file with a /summary" % path)
+                if not any(True for _ in runs(f)):
+                    return fail("%s has no run that ended ok" % path)
+        except OSError as e:
+            return fail("cannot read %s: %s" % (path, e))
+    try:
+        R = report(a.dir)
+    except (OSError, KeyError) as e:   # a file of another ensemble, without the measurements
+        return fail("cannot read the files in %s: %s" % (a.dir, fallens_h5.error_text(e)))
+    text = json.dumps(R, indent=1, default=float)
+    if a.json:                         # via a temporary name: no half-written file
+        tmp = "%s.partial-%d" % (a.json, os.getpid())
+        try:
+            with open(tmp, "w") as out:
+                out.write(text)
+            os.replace(tmp, a.json)
+        except OSError as e:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            return fail("cannot write %s: %s" % (a.json, e.strerror or e))
+    print(text)
     return 0
+
+
+def fail(message):
+    print("validation_report.py: " + message, file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":
