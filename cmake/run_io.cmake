@@ -30,6 +30,11 @@ if(BUILD_TESTING)
             $<TARGET_FILE:make_sample_run_file> ${_fallens_run_io_root}/tools/plot_run.py)
   # 77: h5py or matplotlib missing, reported as skipped rather than passed.
   set_tests_properties(test_plot_run PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # Every python tool given user errors: one-line messages, exit 2, no partial output.
+  add_test(NAME test_tools
+    COMMAND ${FALLENS_PYTHON} ${_fallens_run_io_root}/tests/test_tools.py
+            $<TARGET_FILE:make_sample_run_file> ${_fallens_run_io_root}/tools)
+  set_tests_properties(test_tools PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 180)
 endif()
 
 unset(_fallens_run_io_root)

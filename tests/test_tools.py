@@ -1,0 +1,285 @@
+"""The python tools (tools/*.py) given what a hostile user gives them.
+
+    /usr/bin/python3 tests/test_tools.py MAKE_SAMPLE_RUN_FILE TOOLS_DIR
+
+Each user error (a missing file, a directory, a file that is not HDF5, a fallens file of the
+other kind, a plain HDF5 file, an unwritable output, a missing python module) must give exit
+status 2, exactly one line on stderr naming the file and the reason, no traceback, and leave no
+output file behind; a failed run, an empty ensemble and an ensemble whose runs all failed must
+say so when the figures are skipped. MAKE_SAMPLE_RUN_FILE (tests/make_sample_run_file.cpp)
+writes the run files; the ensemble files are small synthetic ones with the groups the tools look
+at. Exit status 77 (ctest: skipped) if h5py, numpy or matplotlib is missing.
+"""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+try:
+    import h5py
+    import matplotlib  # noqa: F401  (the plotters need it)
+    import numpy as np
+except ImportError as e:
+    print(f"test_tools.py: {e}: skipped (use /usr/bin/python3)", file=sys.stderr)
+    sys.exit(77)
+
+MAKER = TOOLS = None  # set from the command line
+FIGURES = ("ensemble_cracks.png", "ensemble_psd.png", "ensemble_gamma0_vs_S0.png",
+           "ensemble_error_vs_cpu.png")
+
+
+def tool(name, *args, pythonpath=None):
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath
+    return subprocess.run([sys.executable, os.path.join(TOOLS, name), *args],
+                          capture_output=True, text=True, timeout=120, env=env)
+
+
+def write_ensemble(path, runs, failed):
+    """An ensemble file as the tools see it: /runs with `runs` groups (the first `failed` of
+    them failed, with no measurements), /summary with its counts and no points."""
+    with h5py.File(path, "w") as f:
+        f.attrs["creator"] = "fallens"
+        g = f.create_group("runs")
+        for i in range(runs):
+            r = g.create_group(f"{i:06d}")
+            r.attrs["status"] = "event_limit" if i < failed else "ok"
+            r.attrs["point"] = 0
+        s = f.create_group("summary")
+        s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = runs, failed, 0
+
+
+class Tools(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="fallens-tools-")
+        d = cls.d = cls.tmp.name
+        cls.run_file = os.path.join(d, "run.h5")
+        cls.failed_run = os.path.join(d, "failed.h5")
+        subprocess.run([MAKER, cls.run_file], check=True)
+        subprocess.run([MAKER, cls.failed_run, "--minimal"], check=True)
+        with h5py.File(cls.failed_run, "a") as f:     # as `fallens run` stores a failed run
+            f["run"].attrs["status"] = "event_limit"
+            f["run"].attrs["message"] = "reached max_events = 50"
+        cls.empty = os.path.join(d, "empty.h5")
+        write_ensemble(cls.empty, 0, 0)
+        cls.all_failed = os.path.join(d, "all-failed.h5")
+        write_ensemble(cls.all_failed, 2, 2)
+        cls.text = os.path.join(d, "text.h5")
+        with open(cls.text, "w") as f:
+            f.write("hello\n")
+        cls.plain = os.path.join(d, "plain.h5")
+        with h5py.File(cls.plain, "w") as f:
+            f["x"] = np.arange(3)
+        cls.missing = os.path.join(d, "no-such-file.h5")
+        # A python on which `import matplotlib` / `import h5py` fails.
+        for module in ("matplotlib", "h5py"):
+            os.makedirs(os.path.join(d, "no-" + module, module))
+            with open(os.path.join(d, "no-" + module, module, "__init__.py"), "w") as f:
+                f.write(f"raise ImportError(\"No module named '{module}'\")\n")
+        cls.csv = os.path.join(d, "tc.csv")
+        with open(cls.csv, "w") as f:
+            f.write("t_c,seed,status,wall_s,gamma\n0,1,ok,0.25,0.80\n0,2,ok,0.24,0.82\n"
+                    "1e-5,1,ok,0.2,0.81\n1e-5,2,ok,0.2,0.79\n")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def assertError(self, r, line, stdout=""):
+        """Exit 2, exactly `line` on stderr (no traceback), `stdout` on stdout."""
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertEqual(r.stderr.splitlines(), [line], r.stderr)
+        self.assertEqual(r.stdout, stdout)
+
+    def assertNoPartial(self, directory):
+        left = [n for n in os.listdir(directory) if ".partial" in n]
+        self.assertEqual(left, [], directory)
+
+    # plot_run.py
+    def test_plot_run_unreadable(self):
+        for path, why in ((self.missing, "No such file or directory"),
+                          (self.text, "not an HDF5 file"), (self.d, "Is a directory")):
+            self.assertError(tool("plot_run.py", path),
+                             f"plot_run.py: cannot read {path}: {why}")
+
+    def test_plot_run_other_kind(self):
+        self.assertError(tool("plot_run.py", self.empty),
+                         f"plot_run.py: {self.empty} is an ensemble file (/runs), not a run file "
+                         f"(/run): draw it with tools/plot_ensemble.py")
+        self.assertError(tool("plot_run.py", self.plain),
+                         f"plot_run.py: {self.plain} is not a fallens run file: it has no /run "
+                         f"group")
+
+    def test_plot_run_failed_run(self):
+        out = os.path.join(self.d, "failed-figures")
+        r = tool("plot_run.py", self.failed_run, "-o", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("skipped fig6_top.png: the run has no top data (the run failed: "
+                      "event_limit: reached max_events = 50)\n", r.stdout)
+
+    def test_plot_run_unwritable_outdir(self):
+        r = tool("plot_run.py", self.run_file, "-o", self.text)
+        self.assertError(r, f"plot_run.py: cannot write to {self.text}: it exists and is not a "
+                         f"directory")
+        sub = os.path.join(self.text, "sub")
+        self.assertError(tool("plot_run.py", self.run_file, "-o", sub),
+                         f"plot_run.py: cannot create the output directory {sub}: Not a "
+                         f"directory")
+        # A figure's name taken by a directory: named, and no temporary left beside it.
+        clash = os.path.join(self.d, "clash")
+        os.makedirs(os.path.join(clash, "fig3_snapshots.png"))
+        self.assertError(tool("plot_run.py", self.run_file, "-o", clash),
+                         f"plot_run.py: cannot write {clash}/fig3_snapshots.png: Is a directory")
+        self.assertNoPartial(clash)
+
+    def test_plot_run_full_disk_leaves_no_file(self):
+        tiny = os.path.join(self.d, "tiny")
+        os.makedirs(tiny)
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16k", "tmpfs", tiny],
+                          capture_output=True).returncode != 0:
+            self.skipTest("cannot mount a tmpfs here (needs root)")
+        try:
+            r = tool("plot_run.py", self.run_file, "-o", tiny)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertRegex(r.stderr, rf"^plot_run.py: cannot write {tiny}/fig[3-6]_[a-z]+\.png: "
+                             rf"No space left on device\n$")
+            # What is left is whole: the figures it printed as written, nothing half-written.
+            written = sorted(os.path.join(tiny, n) for n in os.listdir(tiny))
+            self.assertEqual(written, sorted(r.stdout.split()))
+        finally:
+            subprocess.run(["umount", tiny], check=True)
+
+    def test_plot_run_without_matplotlib(self):
+        r = tool("plot_run.py", self.run_file, pythonpath=os.path.join(self.d, "no-matplotlib"))
+        self.assertError(r, "plot_run.py: No module named 'matplotlib' (install python3-h5py and "
+                         "python3-matplotlib, or run it with /usr/bin/python3)")
+
+    def test_plot_run_help_tells_the_exit_status(self):
+        r = tool("plot_run.py", "--help")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("Exit status: 0 done", r.stdout)
+
+    # plot_ensemble.py
+    def test_plot_ensemble_unreadable_and_other_kind(self):
+        self.assertError(tool("plot_ensemble.py", self.text),
+                         f"plot_ensemble.py: cannot read {self.text}: not an HDF5 file")
+        self.assertError(tool("plot_ensemble.py", self.missing),
+                         f"plot_ensemble.py: cannot read {self.missing}: No such file or "
+                         f"directory")
+        self.assertError(tool("plot_ensemble.py", self.run_file),
+                         f"plot_ensemble.py: {self.run_file} is a run file (/run), not an "
+                         f"ensemble file (/runs): draw it with tools/plot_run.py")
+        self.assertError(tool("plot_ensemble.py", self.plain),
+                         f"plot_ensemble.py: {self.plain} is not a fallens ensemble file: it has "
+                         f"no /runs group")
+
+    def test_plot_ensemble_empty_and_all_failed(self):
+        for path, why in ((self.empty, "the ensemble holds no runs"),
+                          (self.all_failed, "all 2 runs of the ensemble failed")):
+            r = tool("plot_ensemble.py", path, "-o", os.path.join(self.d, "ens-figures"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertEqual(r.stdout, "".join(f"skipped {n}: {why}\n" for n in FIGURES))
+
+    def test_plot_ensemble_unwritable_outdir(self):
+        self.assertError(tool("plot_ensemble.py", self.empty, "-o", self.text),
+                         f"plot_ensemble.py: cannot write to {self.text}: it exists and is not "
+                         f"a directory")
+
+    def test_plot_ensemble_without_h5py(self):
+        r = tool("plot_ensemble.py", self.empty, pythonpath=os.path.join(self.d, "no-h5py"))
+        self.assertError(r, "plot_ensemble.py: No module named 'h5py' (install python3-h5py and "
+                         "python3-matplotlib, or run it with /usr/bin/python3)")
+
+    # compare_runs.py
+    def test_compare_runs_other_kinds(self):
+        self.assertError(tool("compare_runs.py", self.run_file, self.empty),
+                         f"compare_runs.py: {self.run_file} is a run file (/run) and {self.empty} "
+                         f"an ensemble file (/runs): compare two files of one kind")
+        self.assertError(tool("compare_runs.py", self.plain, self.plain),
+                         f"compare_runs.py: {self.plain} is not a fallens file: it has neither "
+                         f"/runs (an ensemble file) nor /run (a run file)")
+        self.assertError(tool("compare_runs.py", self.run_file, self.d),
+                         f"compare_runs.py: cannot read {self.d}: Is a directory")
+        self.assertError(tool("compare_runs.py", self.missing, self.run_file),
+                         f"compare_runs.py: cannot read {self.missing}: No such file or "
+                         f"directory")
+
+    def test_compare_runs_help_says_what_it_does(self):
+        r = tool("compare_runs.py", "--help")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("Compare the per-run data of two fallens HDF5 files.", r.stdout)
+        self.assertIn("Exit status: 0 identical", r.stdout)
+
+    # plot_tc_study.py
+    def test_plot_tc_study_bad_input(self):
+        header_only = os.path.join(self.d, "header.csv")
+        with open(header_only, "w") as f:
+            f.write("t_c,seed,status,wall_s,gamma\n")
+        out = os.path.join(self.d, "tc.png")
+        for path, why in (
+                (self.missing, "No such file or directory"), (self.d, "Is a directory"),
+                (self.run_file, "not a text file"),
+                (self.text, "not a tc-study CSV (fallens-tc-study --csv): it lacks the column(s) "
+                            "t_c, status, gamma, wall_s"),
+                (header_only, "no runs in it")):
+            self.assertError(tool("plot_tc_study.py", path, "-o", out),
+                             f"plot_tc_study.py: cannot read {path}: {why}")
+        self.assertFalse(os.path.exists(out))
+
+    def test_plot_tc_study_unwritable_output(self):
+        bad = os.path.join(self.text, "tc.png")
+        self.assertError(tool("plot_tc_study.py", self.csv, "-o", bad),
+                         f"plot_tc_study.py: cannot write {bad}: Not a directory")
+        odd = os.path.join(self.d, "tc.pngx")
+        r = tool("plot_tc_study.py", self.csv, "-o", odd)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertEqual(len(r.stderr.splitlines()), 1, r.stderr)
+        self.assertTrue(r.stderr.startswith(f"plot_tc_study.py: cannot write {odd}: Format "
+                                            f"'pngx' is not supported"), r.stderr)
+        self.assertNoPartial(self.d)
+        self.assertFalse(os.path.exists(odd))
+        good = os.path.join(self.d, "tc.png")
+        r = tool("plot_tc_study.py", self.csv, "-o", good)
+        self.assertEqual((r.returncode, r.stdout), (0, good + "\n"), r.stderr)
+
+    def test_plot_tc_study_without_matplotlib(self):
+        r = tool("plot_tc_study.py", self.csv, pythonpath=os.path.join(self.d, "no-matplotlib"))
+        self.assertError(r, "plot_tc_study.py: No module named 'matplotlib' (install "
+                         "python3-matplotlib, or run it with /usr/bin/python3)")
+
+    # validation_report.py
+    def test_validation_report_bad_directories(self):
+        names = ("duran1996-aspect-ratio.h5", "engraved-strip.h5", "wall-roughness.h5")
+        nodir = os.path.join(self.d, "no-such-dir")
+        self.assertError(tool("validation_report.py", nodir),
+                         f"validation_report.py: {nodir}: no such directory")
+        self.assertError(tool("validation_report.py", self.text),
+                         f"validation_report.py: {self.text} is not a directory")
+        for kind, source, why in (("text", self.text, "cannot read {}: not an HDF5 file"),
+                                  ("run", self.run_file,
+                                   "{} is not a fallens ensemble file with a /summary"),
+                                  ("empty", self.empty, "{} has no run that ended ok")):
+            d = os.path.join(self.d, "report-" + kind)
+            os.makedirs(d)
+            for n in names:
+                with open(source, "rb") as src, open(os.path.join(d, n), "wb") as dst:
+                    dst.write(src.read())
+            self.assertError(tool("validation_report.py", d),
+                             "validation_report.py: " + why.format(os.path.join(d, names[0])))
+
+    def test_validation_report_without_h5py(self):
+        r = tool("validation_report.py", self.d, pythonpath=os.path.join(self.d, "no-h5py"))
+        self.assertError(r, "validation_report.py: No module named 'h5py' (install python3-h5py, "
+                         "or run it with /usr/bin/python3)")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)
+    MAKER, TOOLS = sys.argv[1], sys.argv[2]
+    unittest.main(argv=sys.argv[:1], verbosity=2)
