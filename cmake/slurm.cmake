@@ -11,6 +11,11 @@ function(fallens_add_slurm_test)
       COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm.sh
               $<TARGET_FILE:fallens> ${PROJECT_SOURCE_DIR}/tests/data/ensemble-tiny.yaml)
     set_tests_properties(slurm_batch PROPERTIES LABELS slurm TIMEOUT 600 RUN_SERIAL TRUE)
+    # slurm/submit's argument and ensemble checks against a fake sbatch: no Slurm needed.
+    add_test(NAME slurm_submit
+      COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_submit.sh
+              $<TARGET_FILE:fallens> ${PROJECT_SOURCE_DIR}/slurm/submit)
+    set_tests_properties(slurm_submit PROPERTIES LABELS integration TIMEOUT 60)
   elseif(BUILD_TESTING)
     message(STATUS "slurm_batch test not registered: there is no target fallens")
   endif()
