@@ -40,7 +40,8 @@ constexpr int64_t kMaxRuns = 1'000'000;
 // load of the file (`locate`), so that no run shares a node with another.
 struct Setting {
   std::string key;
-  int line = 0;
+  int line = 0;      // where the value is
+  int key_line = 0;  // where the key is: a sweep's `key:`, apart from its values
   std::vector<std::string> locate;  // keys and indices from the ensemble root to the value
 };
 
@@ -217,7 +218,7 @@ Dimension read_sweep_entry(const Reader& r, const Item& entry, size_t index) {
   const auto elements = r.elements(*values);
   if (elements.empty()) r.fail(*values, "must list at least one value");
   for (size_t k = 0; k < elements.size(); ++k) {
-    dim.values.push_back({dim.key, r.line(elements[k]),
+    dim.values.push_back({dim.key, r.line(elements[k]), r.line(*key),
                           {"sweep", std::to_string(index), "values", std::to_string(k)}});
     dim.texts.push_back(detail::compact_yaml(elements[k].value));
     dim.text_items.push_back(elements[k]);
@@ -304,7 +305,7 @@ class Expander {
     YAML::Node root = e_.inline_scene ? locate(ensemble, {"scene"}) : YAML::Load(e_.base_text);
     detail::Sources sources{e_.base_file, "scene", {}, context};
     const auto apply = [&](const Setting& s, const YAML::Node& value) {
-      const Substitution where{s.key, e_.source, s.line};
+      const Substitution where{s.key, e_.source, s.line, s.key_line};
       detail::set_scene_value(root, where, value);
       sources.substitutions.push_back(where);
     };
@@ -314,17 +315,18 @@ class Expander {
       if (e_.dims[k].key == "aspect_ratio") aspect = &e_.dims[k];
       else apply(e_.dims[k].values[at[k]], locate(ensemble, e_.dims[k].values[at[k]].locate));
     }
-    if (seed) apply({"protocol.seed", e_.seeds_line, {}}, YAML::Node(*seed));
+    if (seed) apply({"protocol.seed", e_.seeds_line, e_.seeds_line, {}}, YAML::Node(*seed));
     if (aspect) {
       const size_t j = at[0];  // aspect_ratio is always the first dimension
       const Scene geometry = detail::parse_scene_geometry(root, sources);
       const double target = aspect->aspect[j];
+      const int line = aspect->aspect_lines[j];  // the derived key is written nowhere else
       if (aspect->at == AspectAt::kFixedWidth) {
         const double layers = std::round(target * geometry.width / lattice_row_height(geometry));
-        apply({"particles.layers", aspect->aspect_lines[j], {}},
+        apply({"particles.layers", line, line, {}},
               YAML::Node(std::max<int64_t>(1, static_cast<int64_t>(layers))));
       } else {
-        apply({"width", aspect->aspect_lines[j], {}},
+        apply({"width", line, line, {}},
               YAML::Node(detail::format_number(width_for_aspect(geometry, target))));
       }
     }
@@ -414,7 +416,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
         if ((dim.key != "aspect_ratio" && replaces(dim.key, key)) ||
             (dim.key == "aspect_ratio" && conflicts_with_aspect(key, dim.at)))
           r.fail(entry, "'" + key + "' is also set by the sweep of '" + dim.key + "'");
-      e.set.push_back({key, r.line(entry), {"set", key}});
+      e.set.push_back({key, r.line(entry), r.line(entry), {"set", key}});
     }
   }
 

@@ -643,7 +643,7 @@ void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::No
   std::string prefix;
   for (size_t k = 0; k < parts.size(); ++k) {
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
-      throw ConfigError(where.file, where.line, where.path,
+      throw ConfigError(where.file, where.key_line, where.path,  // the key goes too deep
                         "cannot set it: '" + (prefix.empty() ? std::string("the scene") : prefix) +
                             "' is " + describe(node) + ", not a mapping");
     if (k + 1 == parts.size()) break;

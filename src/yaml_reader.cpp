@@ -187,11 +187,22 @@ int Reader::line(const Item& at) const {
   }
   if (const int line = mark_line(at.key); line > 0) return line;
   if (const int line = mark_line(at.value); line > 0) return line;
-  return s ? s->line : 0;
+  // A mapping created on the way down to a substitution: what went wrong there is the key
+  // that goes too deep.
+  return s ? s->key_line : 0;
 }
 
-void Reader::fail(const Item& at, const std::string& reason) const {
-  throw ConfigError(file(at), line(at), at.path.empty() ? sources_.root_label : shown(at.path),
+int Reader::key_line(const Item& at) const {
+  // A substituted value's key is the one the ensemble names, on its own line (a sweep's `key:`),
+  // wherever the value is; every other key is written where line() finds it.
+  const Substitution* s = origin(at);
+  return s && s->path == at.path ? s->key_line : line(at);
+}
+
+void Reader::fail(const Item& at, const std::string& reason) const { fail(at, line(at), reason); }
+
+void Reader::fail(const Item& at, int line, const std::string& reason) const {
+  throw ConfigError(file(at), line, at.path.empty() ? sources_.root_label : shown(at.path),
                     reason + sources_.context);
 }
 
@@ -246,7 +257,7 @@ std::vector<Item> Reader::checked_entries(const Item& map,
     const std::string& name = it->first.Scalar();
     const Item item{child_path(map.path, name), it->first, it->second};
     if (allowed && std::find(allowed->begin(), allowed->end(), name) == allowed->end())
-      fail(item, unknown_key_reason(name, *allowed));
+      fail(item, key_line(item), unknown_key_reason(name, *allowed));
     for (const auto& earlier : out)
       if (earlier.key.Scalar() == name)
         fail(item, "duplicate key (first given on line " + std::to_string(line(earlier)) + ")");

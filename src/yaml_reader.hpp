@@ -17,13 +17,16 @@
 namespace fallens::detail {
 
 // A subtree put into a document from elsewhere (an ensemble's sweep value or seed). Errors at
-// or below `path` name `file`; `line` stands in where the substituted node has no position
-// (values the ensemble computes, such as the seed), and for the mappings that setting `path`
-// created on the way down (a key set deeper than the scene goes: measure.top.dt.value).
+// or below `path` name `file`. `line` stands in where the substituted node has no position
+// (values the ensemble computes, such as the seed). `key_line` is where `path` itself is
+// written, which for a sweep is not where its values are: errors about the key rather than the
+// value point there (an unknown key, or a mapping that setting `path` created on the way down,
+// as for a key set deeper than the scene goes: measure.top.dt.value).
 struct Substitution {
   std::string path;
   std::string file;
   int line = 0;
+  int key_line = 0;
 };
 
 // Where the nodes of one document came from.
@@ -73,6 +76,9 @@ class Reader {
   [[nodiscard]] const Substitution* substitution(const std::string& path) const;
   [[nodiscard]] const Substitution* origin(const Item& at) const;
   [[nodiscard]] const std::string& file(const Item& at) const;
+  // Where the key of `at` is written, for failures about the key itself (an unknown key).
+  [[nodiscard]] int key_line(const Item& at) const;
+  [[noreturn]] void fail(const Item& at, int line, const std::string& reason) const;
   [[nodiscard]] std::vector<Item> checked_entries(
       const Item& map, const std::span<const std::string_view>* allowed) const;
   Sources sources_;

@@ -244,6 +244,69 @@ TEST(EnsemblePlan, MisspelledSweepKeyIsReportedAtTheSweep) {
             "contacts.mu_ww=1, base seed)");
 }
 
+// An unknown key is a mistake in the key, so it points at the line where the ensemble writes
+// the key, not at the value that happens to be set there; a bad value still points at the value.
+TEST(EnsemblePlan, AnUnknownSettingIsReportedAtItsKeyNotItsValue) {
+  EXPECT_EQ(error_of(kTiny +
+                     "sweep:\n"
+                     "  - key: protocol.bogus\n"
+                     "    values: [1, 2]\n"),
+            "ens.yaml:6: protocol.bogus: unknown key; allowed keys: lattice_spacing, "
+            "lattice_spacing_d, v0, t_relax, t_end, remove_piston, v_rms_at_removal, seed (run 0: "
+            "protocol.bogus=1, base seed)");
+  EXPECT_EQ(error_of(kTiny +
+                     "sweep:\n"
+                     "  - key: contacts.eps\n"
+                     "    values: [1.5]\n"),
+            "ens.yaml:7: contacts.eps: must be in [0, 1], got 1.5 (run 0: contacts.eps=1.5, base seed)");
+  // The second of two zipped dimensions, labelled, its values one per line.
+  EXPECT_EQ(error_of(kTiny +
+                     "combine: zip\n"
+                     "sweep:\n"
+                     "  - {key: gravity, values: [1, 2]}\n"
+                     "  - key: contacts.mu_ww\n"
+                     "    labels: [low, high]\n"
+                     "    values:\n"
+                     "      - 0.1\n"
+                     "      - 0.2\n"),
+            "ens.yaml:8: contacts.mu_ww: unknown key, did you mean 'mu_w'? (run 0: gravity=1, "
+            "contacts.mu_ww=low, base seed)");
+  // A `set` entry whose value is a block mapping, which starts on the next line.
+  EXPECT_EQ(error_of(kTiny +
+                     "set:\n"
+                     "  walls.lef:\n"
+                     "    mu_w: 2\n"),
+            "ens.yaml:6: walls.lef: unknown key, did you mean 'left'? (run 0: base seed)");
+  // A key inside the value is written in the value: it stays at its own line.
+  EXPECT_EQ(error_of(kTiny +
+                     "set:\n"
+                     "  walls:\n"
+                     "    mu_ww: 2\n"),
+            "ens.yaml:7: walls.mu_ww: unknown key, did you mean 'mu_w'? (run 0: base seed)");
+}
+
+// The same for the mappings a key set deeper than the scene goes creates on the way down, and
+// for a key that runs into a value: the key, not the value, goes too deep.
+TEST(EnsemblePlan, AKeySetTooDeepIsReportedAtItsKey) {
+  EXPECT_EQ(error_of(kTiny +
+                     "sweep:\n"
+                     "  - key: measure.top.rate.value\n"
+                     "    values: [1]\n"),
+            "ens.yaml:6: measure.top.rate: unknown key; allowed keys: dt (run 0: "
+            "measure.top.rate.value=1, base seed)");
+  EXPECT_EQ(error_of(kTiny +
+                     "sweep:\n"
+                     "  - key: measure.top.dt.value\n"
+                     "    values: [0.001]\n"),
+            "ens.yaml:6: measure.top.dt: must be a number, got a mapping (run 0: "
+            "measure.top.dt.value=0.001, base seed)");
+  EXPECT_EQ(error_of(kTiny +
+                     "sweep:\n"
+                     "  - key: protocol.t_end.x\n"
+                     "    values: [1]\n"),
+            "ens.yaml:6: protocol.t_end.x: cannot set it: 'protocol.t_end' is '0.01', not a mapping");
+}
+
 TEST(EnsemblePlan, EnsembleLevelErrors) {
   EXPECT_EQ(error_of(kTiny + "combine: zip\nsweep:\n  - {key: gravity, values: [1, 2]}\n"
                              "  - {key: contacts.mu, values: [1, 2, 3]}\n"),
