@@ -421,17 +421,17 @@ std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Sc
     // Per wall a series per segment and a profile per time; the total series; the bottoms.
     const double values = (2.0 * segments + 1.0) * samples + (2.0 * profiles + 1.0) * segments;
     // The culprit: a long fall (the wall below the piston, g t_end^2 / 2 deep, outgrows the
-    // pile), else fine sampling in time, else fine segments.
+    // pile), else fine sampling in time, else fine segments. The file may leave the culprit at
+    // its default; then the first key it gives, in one order for all three culprits, is named.
     const WallSpan span = wall_span(s);
-    const bool long_fall = -span.lo > span.hi;
-    const bool finer_in_time = samples >= segments;
+    const std::string_view culprit = -span.lo > span.hi    ? "protocol.t_end"
+                                     : samples >= segments ? "measure.pressure.series_dt"
+                                                           : "measure.pressure.segment_layers";
+    const std::optional<Item> given = entry_at(r, root, culprit);
     out.push_back({values,
-                   long_fall       ? blamed(r, root, {"protocol.t_end", "measure.pressure.series_dt",
-                                                      "measure.pressure.segment_layers", "measure.pressure", "measure"})
-                   : finer_in_time ? blamed(r, root, {"measure.pressure.series_dt", "protocol.t_end",
-                                                      "measure.pressure.segment_layers", "measure.pressure", "measure"})
-                                   : blamed(r, root, {"measure.pressure.segment_layers", "measure.pressure.series_dt",
-                                                      "protocol.t_end", "measure.pressure", "measure"}),
+                   given ? *given
+                         : blamed(r, root, {"measure.pressure.series_dt", "protocol.t_end",
+                                            "measure.pressure.segment_layers", "measure.pressure", "measure"}),
                    "the wall-pressure series", "raise series_dt or segment_layers, or shorten protocol.t_end"});
   }
   if (m.packing.enabled) {

@@ -504,6 +504,29 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"PressureSeriesTooFine", "measure: {pressure: {series_dt: 1e-15}}\n",
                  "bad.yaml:1: measure.pressure.series_dt: the wall-pressure series would hold 4.5e+15 "
                  "values (limit 1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
+        // Each of the three culprits of a large pressure series with all three keys given, so
+        // that only the choice of culprit decides which is named. A very long fall:
+        BadInput{"PressureSeriesOfAVeryLongFallWithEveryKey",
+                 "protocol: {t_end: 1e4}\nmeasure:\n  pressure:\n    series_dt: 1e-4\n    segment_layers: 6\n",
+                 "bad.yaml:1: protocol.t_end: the wall-pressure series would hold 1.2e+19 values (limit "
+                 "1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
+        // Fine sampling in time:
+        BadInput{"PressureSeriesTooFineWithEveryKey",
+                 "protocol: {t_end: 0.1}\nmeasure:\n  pressure:\n    series_dt: 1e-15\n    segment_layers: 6\n",
+                 "bad.yaml:4: measure.pressure.series_dt: the wall-pressure series would hold 4.5e+15 "
+                 "values (limit 1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
+        // Fine segments: a column of 10^5 rows in segments of one row, 1000 samples each.
+        BadInput{"PressureSeriesOfFineSegments",
+                 "particles: {layers: 100000}\nwidth_d: 1.2\nprotocol: {t_end: 0.1}\nmeasure:\n  pressure:\n"
+                 "    series_dt: 1e-4\n    segment_layers: 1\n",
+                 "bad.yaml:7: measure.pressure.segment_layers: the wall-pressure series would hold 2e+08 "
+                 "values (limit 1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
+        // The same culprit left at its default (6 rows, over 10^6 rows): series_dt comes next.
+        BadInput{"PressureSeriesOfDefaultSegments",
+                 "particles: {layers: 1000000}\nwidth_d: 1.2\nprotocol: {t_end: 0.1}\n"
+                 "measure: {pressure: {series_dt: 1e-4}}\n",
+                 "bad.yaml:4: measure.pressure.series_dt: the wall-pressure series would hold 3.3e+08 "
+                 "values (limit 1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
         // Free fall over 2 s spans 13,000 d of wall: 2511 segments of 6 rows, 20,000 samples each.
         BadInput{"PressureSeriesOfALongFall",
                  "particles: {count: 60}\nwidth_d: 6.06\ncontacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\n"
