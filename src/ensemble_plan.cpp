@@ -249,12 +249,19 @@ std::vector<size_t> point_indices(const std::vector<Dimension>& dims, int64_t po
   return at;
 }
 
-// "key=text, " per dimension: what names the point in the plan, the run labels and the output.
-std::string point_label(const std::vector<Dimension>& dims, const std::vector<size_t>& at,
-                        bool for_message = false) {
-  std::string label;
-  for (size_t k = 0; k < dims.size(); ++k)
-    label += dims[k].key + "=" + (for_message ? detail::shown(dims[k].texts[at[k]]) : dims[k].texts[at[k]]) + ", ";
+// "key=text, " per dimension: what names the point in the plan, the run labels and the output;
+// and the same as messages show it, long texts cut short. Every user of one wants the other.
+struct PointLabel {
+  std::string text, shown;
+};
+
+PointLabel point_label(const std::vector<Dimension>& dims, const std::vector<size_t>& at) {
+  PointLabel label;
+  for (size_t k = 0; k < dims.size(); ++k) {
+    const std::string& text = dims[k].texts[at[k]];
+    label.text += dims[k].key + "=" + text + ", ";
+    label.shown += dims[k].key + "=" + detail::shown(text) + ", ";
+  }
   return label;
 }
 
@@ -266,17 +273,17 @@ void require_distinct_points(const Reader& r, const std::vector<Dimension>& dims
   std::unordered_map<std::string, int64_t> seen;
   for (int64_t point = 0; point < points; ++point) {
     const auto at = point_indices(dims, point, zip);
-    const auto [first, fresh] = seen.emplace(point_label(dims, at), point);
+    const PointLabel label = point_label(dims, at);
+    const auto [first, fresh] = seen.emplace(label.text, point);
     if (fresh) continue;
     const auto earlier = point_indices(dims, first->second, zip);
     size_t k = 0;
     while (at[k] == earlier[k]) ++k;  // two points differ in some index
-    std::string label = point_label(dims, at, true);
-    label.resize(label.size() - 2);
     r.fail(dims[k].text_items[at[k]],
            "repeats '" + detail::shown(dims[k].texts[at[k]]) + "', so points " +
                std::to_string(first->second) + " and " + std::to_string(point) + " would both be '" +
-               label + "'; give each point its own " + (dims[k].labelled ? "label" : "value"));
+               label.shown.substr(0, label.shown.size() - 2) + "'; give each point its own " +
+               (dims[k].labelled ? "label" : "value"));
   }
 }
 
@@ -472,8 +479,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
     const auto at = point_indices(e.dims, point, zip);
     std::vector<std::pair<std::string, std::string>> values;
     for (size_t k = 0; k < e.dims.size(); ++k) values.emplace_back(e.dims[k].key, e.dims[k].texts[at[k]]);
-    const std::string label = point_label(e.dims, at);
-    const std::string shown_label = point_label(e.dims, at, true);  // long values cut short
+    const PointLabel label = point_label(e.dims, at);
     for (int64_t s = 0; s < plan.seeds_per_point; ++s) {
       PlannedRun run;
       run.index = point * plan.seeds_per_point + s;
@@ -482,11 +488,11 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       const std::optional<uint64_t> seed =
           e.seeds.empty() ? std::nullopt : std::optional(e.seeds[static_cast<size_t>(s)]);
       // The label needs the seed, which an unseeded ensemble only knows from the scene.
-      const std::string context = " (run " + std::to_string(run.index) + ": " + shown_label +
+      const std::string context = " (run " + std::to_string(run.index) + ": " + label.shown +
                                   (seed ? "seed=" + std::to_string(*seed) : "base seed") + ")";
       run.scene = expand.scene(at, seed, context);
       run.seed = run.scene.protocol.seed;
-      run.label = label + "seed=" + std::to_string(run.seed);
+      run.label = label.text + "seed=" + std::to_string(run.seed);
       run.scene_yaml = scene_to_yaml(run.scene);
       run.expected_cost = static_cast<double>(run.scene.particles.count) *
                           (run.scene.protocol.t_relax + run.scene.protocol.t_end);

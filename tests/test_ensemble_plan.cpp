@@ -441,6 +441,10 @@ TEST(EnsemblePlan, ALongSweptValueIsCutShortInTheMessage) {
   const std::string shown = word.substr(0, 60) + "...";
   EXPECT_EQ(error_of(kTiny + "sweep: [{key: gravity, values: [" + word + "]}]\n"),
             "ens.yaml:5: gravity: must be a number, got '" + shown + "' (run 0: gravity=" + shown + ", base seed)");
+  // Also where a repeated value names the point both would be.
+  EXPECT_EQ(error_of(kTiny + "sweep: [{key: gravity, values: [" + word + ", " + word + "]}]\n"),
+            "ens.yaml:5: sweep[0].values[1]: repeats '" + shown + "', so points 0 and 1 would both be "
+            "'gravity=" + shown + "'; give each point its own value");
 }
 
 TEST(EnsemblePlan, TargetOutputAndName) {
