@@ -304,6 +304,20 @@ void enable_all(MeasurementSpec& m) {
       m.snapshots.enabled = true;
 }
 
+// A measurement's entry, or nothing if it is left out: not listed, or listed as `false`, which
+// lets an ensemble drop one its base scene lists (set: {measure.snapshots: false}). A mapping,
+// even empty (`top:` or `top: {}`), or `true` turns it on.
+std::optional<Item> listed(const Reader& r, const Fields& f, std::string_view name) {
+  const Item* i = f.get(name);
+  if (!i) return std::nullopt;
+  if (!i->value.IsScalar()) return *i;
+  bool on = false;
+  if (!YAML::convert<bool>::decode(i->value, on))
+    r.fail(*i, "must be a mapping of its settings, true or false, got " + detail::describe(i->value));
+  if (!on) return std::nullopt;
+  return Item{i->path, i->key, YAML::Node()};  // on with its defaults
+}
+
 MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSpec& p,
                              const Scale& scale) {
   MeasurementSpec m;
@@ -319,13 +333,13 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     return m;
   }
   const Fields f(r, item, kMeasureKeys);
-  if (const Item* i = f.get("packing")) {
+  if (const auto i = listed(r, f, "packing")) {
     const Fields g(r, *i, kPackingKeys);
     m.packing.enabled = true;
     m.packing.times = read_times(r, g, "times", m.packing.times, p);
     m.packing.bin_height = read_diameters(g, "bin_height", m.packing.bin_height, scale);
   }
-  if (const Item* i = f.get("pressure")) {
+  if (const auto i = listed(r, f, "pressure")) {
     const Fields g(r, *i, kPressureKeys);
     m.pressure.enabled = true;
     m.pressure.segment_layers = g.number("segment_layers", m.pressure.segment_layers, Range::kPositive);
@@ -348,12 +362,12 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     if (const Item* dt = g.get("series_dt"))  // a step longer than the fall leaves the series empty
       r.require(*dt, m.pressure.series_dt <= p.t_end, "must be <= t_end = " + detail::format_number(p.t_end) + " s");
   }
-  if (const Item* i = f.get("top")) {
+  if (const auto i = listed(r, f, "top")) {
     const Fields g(r, *i, kDtKeys);
     m.top.enabled = true;
     m.top.dt = g.number("dt", m.top.dt, Range::kPositive);
   }
-  if (const Item* i = f.get("cracks")) {
+  if (const auto i = listed(r, f, "cracks")) {
     const Fields g(r, *i, kCrackKeys);
     m.cracks.enabled = true;
     m.cracks.dt = g.number("dt", m.cracks.dt, Range::kPositive);
@@ -361,12 +375,12 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
     m.cracks.bond_gap = read_diameters(g, "bond_gap", m.cracks.bond_gap, scale);
     m.cracks.min_gap = read_diameters(g, "min_gap", m.cracks.min_gap, scale);
   }
-  if (const Item* i = f.get("energy")) {
+  if (const auto i = listed(r, f, "energy")) {
     const Fields g(r, *i, kDtKeys);
     m.energy.enabled = true;
     m.energy.dt = g.number("dt", m.energy.dt, Range::kPositive);
   }
-  if (const Item* i = f.get("snapshots")) {
+  if (const auto i = listed(r, f, "snapshots")) {
     const Fields g(r, *i, kTimesKeys);
     m.snapshots.enabled = true;
     m.snapshots.times = read_times(r, g, "times", m.snapshots.times, p);

@@ -165,6 +165,16 @@ TEST(EnsemblePlan, SetChangesTheBaseAndReplacesOtherSpellings) {
   EXPECT_EQ(plan_of("scene:\nset: {particles.count: 10}\n").runs.at(0).scene.particles.count, 10);
 }
 
+TEST(EnsemblePlan, SetSwitchesOffAMeasurementTheBaseSceneLists) {
+  const std::string base = "scene:\n  measure: {top: {}, snapshots: {times: [0, 0.05]}}\n";
+  ASSERT_TRUE(plan_of(base).runs.at(0).scene.measure.snapshots.enabled);
+  const EnsemblePlan plan = plan_of(base + "set: {measure.snapshots: false}\n");
+  EXPECT_FALSE(plan.runs.at(0).scene.measure.snapshots.enabled);
+  EXPECT_TRUE(plan.runs.at(0).scene.measure.top.enabled);
+  // The run's canonical scene, stored with its results, lists only what it measures.
+  EXPECT_EQ(plan.runs.at(0).scene_yaml.find("snapshots"), std::string::npos);
+}
+
 TEST(EnsemblePlan, ANarrowerSweepRefinesAWiderOne) {
   const EnsemblePlan plan = plan_of(kTiny +
                                     "sweep:\n"

@@ -215,6 +215,20 @@ TEST(SceneYaml, PresentMeasurementIsOnAbsentIsOff) {
   EXPECT_FALSE(parse_scene_text("gravity: 9.81", "m.yaml").measure.top.enabled);
 }
 
+TEST(SceneYaml, AMeasurementListedAsFalseIsOffAndAsTrueOnWithItsDefaults) {
+  const Scene s = parse_scene_text("measure:\n  top: false\n  energy: true\n  snapshots: no\n", "m.yaml");
+  EXPECT_FALSE(s.measure.top.enabled);
+  EXPECT_TRUE(s.measure.energy.enabled);
+  EXPECT_EQ(s.measure.energy.dt, EnergySpec{}.dt);
+  EXPECT_FALSE(s.measure.snapshots.enabled);
+  try {
+    (void)parse_scene_text("measure:\n  pressure: 3\n", "bad.yaml");
+    FAIL() << "a number is not a measurement";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "bad.yaml:2: measure.pressure: must be a mapping of its settings, true or false, got '3'");
+  }
+}
+
 TEST(SceneYaml, SegmentHeightsAreMeasuredFromThePistonTop) {
   const Scene s = parse_scene_text(
       "walls:\n  segments:\n    - {from_d: 2, to_d: 5, mu_w: 0.25, beta0w: -1, eps_w: 0.5}\n",

@@ -4,7 +4,7 @@
 name: validation-small
 scene_file: ../../scenes/duran1996.yaml
 set:
-  measure.snapshots: null
+  measure.snapshots: false  # positions at five times: not needed for these claims
 aspect_ratio: {values: [1, 3.5], at: fixed_width}
 sweep:
   - key: contacts.mu_w
