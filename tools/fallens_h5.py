@@ -97,6 +97,7 @@ def read_cracks(group):
             "t_close": float(group["t_close"][i]),   # < 0: still open at the end
             "stable": bool(group["stable"][i]),
             "predicted_stable": bool(group["predicted_stable"][i]),   # h_d < h0/2
+            "lasting": bool(group["lasting"][i]),   # open >= 0.4 sqrt(d/g)
             "t": t[lo:hi],
             "width": width[lo:hi],
         })
