@@ -151,7 +151,7 @@ int cmd_run(int argc, char** argv) {
   uint64_t seed = 0;
   bool quiet = false;
   app.add_option("scene", scene_path, "scene YAML file (see scenes/duran1996.yaml)")->required();
-  const CLI::Option* output_option = app.add_option("-o,--output", output, "output file (default: SCENE name with .h5)");
+  const CLI::Option* output_option = app.add_option("-o,--output", output, "output file (default: the scene file's name with .h5 for .yaml, in the working directory)");
   const CLI::Option* seed_option = app.add_option("--seed", seed, "override the scene's seed (0 .. 2^64-1)")
                                        ->check(CLI::Validator(
                                            [](const std::string& v) {
