@@ -71,21 +71,34 @@ std::vector<Block> find_blocks(const Snapshot& s, double radius, double width, c
   }
   std::vector<int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
-  for (size_t i = 0; i < n; ++i) {
-    const size_t cx = cell[i] % nx, cy = cell[i] / nx;
-    for (size_t yy = cy == 0 ? 0 : cy - 1; yy <= std::min(cy + 1, ny - 1); ++yy)
-      for (size_t xx = cx == 0 ? 0 : cx - 1; xx <= std::min(cx + 1, nx - 1); ++xx) {
-        const size_t c = yy * nx + xx;
-        for (size_t k = start[c]; k < start[c + 1]; ++k) {
-          const size_t j = order[k];
-          if (j <= i) continue;
-          const double dx = s.x[j] - s.x[i], dy = s.y[j] - s.y[i];
-          if (dx * dx + dy * dy >= reach2) continue;
-          const int32_t a = find_root(parent, static_cast<int32_t>(i)), b = find_root(parent, static_cast<int32_t>(j));
-          if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
-        }
+  // Each pair once: within a cell, and with the four cells ahead of it (right, and the three
+  // above); bonds do not depend on the order they are found in.
+  const auto bond_within = [&](size_t k_begin, size_t k_end, size_t m_begin, size_t m_end, bool same) {
+    for (size_t k = k_begin; k < k_end; ++k) {
+      const size_t i = order[k];
+      const double xi = s.x[i], yi = s.y[i];
+      for (size_t m = same ? k + 1 : m_begin; m < m_end; ++m) {
+        const size_t j = order[m];
+        const double dx = s.x[j] - xi, dy = s.y[j] - yi;
+        if (dx * dx + dy * dy >= reach2) continue;
+        const int32_t a = find_root(parent, static_cast<int32_t>(i)), b = find_root(parent, static_cast<int32_t>(j));
+        if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
       }
-  }
+    }
+  };
+  for (size_t cy = 0; cy < ny; ++cy)
+    for (size_t cx = 0; cx < nx; ++cx) {
+      const size_t c = cy * nx + cx;
+      if (start[c] == start[c + 1]) continue;
+      bond_within(start[c], start[c + 1], 0, start[c + 1], true);
+      const auto with = [&](size_t other) { bond_within(start[c], start[c + 1], start[other], start[other + 1], false); };
+      if (cx + 1 < nx) with(c + 1);
+      if (cy + 1 < ny) {
+        if (cx > 0) with(c + nx - 1);
+        with(c + nx);
+        if (cx + 1 < nx) with(c + nx + 1);
+      }
+    }
   // Clusters, in order of their lowest index; those of at least one row are blocks.
   std::vector<int32_t> cluster_of(n, -1);
   std::vector<Block> clusters;
