@@ -3,6 +3,7 @@
 //   fallens plan ENSEMBLE.yaml                       the expanded run table, nothing run
 //   [mpirun -n N] fallens ENSEMBLE.yaml [-o FILE] [--resume] [--shard I/N]
 //   fallens merge OUT.h5 SHARD.h5...                 shards of an array job into one file
+#include <malloc.h>
 #include <mpi.h>
 #include <unistd.h>
 
@@ -235,6 +236,14 @@ int cmd_ensemble(int argc, char** argv) {
   app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
   app.set_version_flag("--version", "fallens " FALLENS_VERSION);
   if (const int stop = parse_command_line(app, argc, argv, "fallens ENSEMBLE.yaml"); stop >= 0) return stop;
+  // A rank runs one run after another, each allocating and freeing the same few megabytes
+  // (its particles, its measurements, its file image). By default glibc maps blocks over
+  // 128 kB afresh each time and returns them at free, so every run faults its pages in again
+  // (about a third of the time a paper-scene run spends outside its simulation here). Keep
+  // freed memory in the heap for the next run instead; blocks of 64 MB and more are still
+  // mapped and returned.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0;
