@@ -105,9 +105,14 @@ void print_run_summary(const RunResult& r, const std::string& output) {
     std::printf("v_rms(t=0)      %.4g m/s (rescaled from the relaxed %.4g m/s)\n", r.v_rms_t0, r.v_rms_relaxed);
   else
     std::printf("v_rms(t=0)      %.4g m/s\n", r.v_rms_t0);
+  // The fit's standard errors treat the residuals as independent; they are a smooth misfit
+  // (lag-1 correlation 0.99 in the paper's scene), and seeds scatter Gamma 6-9 times more
+  // than one run's error says. So they are not shown as the error of Gamma.
   if (r.fall.points > 0)
-    std::printf("Gamma           %.4f +- %.4f  (fit to t = %.3f s, S0 = %.2f)\nK mu_w          %.4f +- %.4f  (Eq. 7)\n",
-                r.fall.gamma, r.fall.gamma_stderr, r.fall.t_fit_end, r.fall.S0, r.fall.K_mu_w, r.fall.K_mu_w_stderr);
+    std::printf("Gamma           %.4f  (fit to t = %.3f s, S0 = %.2f; fit residual s.e. %.4f)\n"
+                "K mu_w          %.4f  (Eq. 7; fit residual s.e. %.4f)\n"
+                "                their error is the spread over seeds: run an ensemble\n",
+                r.fall.gamma, r.fall.t_fit_end, r.fall.S0, r.fall.gamma_stderr, r.fall.K_mu_w, r.fall.K_mu_w_stderr);
   if (!r.cracks.empty() || !r.blocks.t.empty()) {
     const auto lasting = std::count_if(r.cracks.begin(), r.cracks.end(), [](const Crack& c) { return c.lasting; });
     std::printf("cracks          %zu (%td lasting >= 0.4 sqrt(d/g))\n", r.cracks.size(), lasting);
