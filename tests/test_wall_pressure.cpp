@@ -200,3 +200,60 @@ TEST(WallPressure, SeriesOfARealRunHoldTheWallImpulses) {
     EXPECT_NEAR(right * r.window * r.segment_height, sums.right_window[k], 1e-12 * sums.right_window[k]) << k;
   }
 }
+
+// End to end against an analytic value: one disk bouncing between elastic, smooth walls without
+// gravity hands each wall 2 m v per hit, once every 2 (L - d)/v, so the time-averaged force on
+// a wall is m v^2/(L - d) and its pressure on the segment holding the disk that force over the
+// segment height. Hits are counted exactly: the disk starts touching nothing at x = L/2, moving
+// right, so right-wall hits come at (L/2 - a)/v + 2 k (L - d)/v, left-wall hits (L - d)/v later.
+TEST(WallPressure, OneDiskBetweenElasticWallsGivesTwoMVPerHit) {
+  Scene scene;
+  scene.gravity = 0.0;
+  scene.particles.count = 1;
+  scene.width = 10.1 * scene.particles.diameter;
+  scene.protocol.t_relax = 0.0;
+  scene.protocol.t_end = 0.1;
+  scene.protocol.v0 = 0.0;
+  scene.protocol.v_rms_at_removal = 0.0;
+  scene.left_wall = WallFrictionMap(kElasticSmooth);
+  scene.right_wall = WallFrictionMap(kElasticSmooth);
+  const double d = scene.particles.diameter, a = scene.radius(), L = scene.width, m = scene.mass();
+  const double v = 0.37;  // m/s
+  ParticleArrays p;
+  p.x = {0.5 * L};
+  p.y = {2.0 * d};  // inside the frame of a one-particle "pile"
+  p.vx = {v};
+  p.vy = {0.0};
+  p.w = {0.0};
+  PressureSpec spec;
+  spec.enabled = true;
+  spec.window = 0.01;
+  spec.profile_times = {0.05, 0.1};
+  spec.series_dt = 1e-3;
+  const WallSegments segments = wall_segments(scene, spec.segment_layers);
+  WallPressure pressure(spec, segments, scene.protocol.t_end);
+  Engine engine(scene, p);
+  engine.add_observer(pressure);
+  ASSERT_TRUE(engine.run().ok());
+  const PressureResult r = pressure.result(engine.time());
+  const auto seg = static_cast<size_t>(std::floor((2.0 * d - segments.bottom) / segments.height));
+  ASSERT_LT(seg, segments.count);
+  const double period = 2.0 * (L - d) / v, first_right = (0.5 * L - a) / v, first_left = first_right + 0.5 * period;
+  const auto hits = [&](double first, double lo, double hi) {  // hits in (lo, hi]
+    int64_t n = 0;
+    for (double t = first; t <= hi; t += period) n += t > lo;
+    return static_cast<double>(n);
+  };
+  for (size_t k = 0; k < spec.profile_times.size(); ++k) {
+    const double T = spec.profile_times[k];
+    const double to_pressure = 2.0 * m * v / (spec.window * segments.height);
+    EXPECT_NEAR(r.right_profile.at(k, seg), hits(first_right, T - spec.window, T) * to_pressure, 1e-9 * to_pressure);
+    EXPECT_NEAR(r.left_profile.at(k, seg), hits(first_left, T - spec.window, T) * to_pressure, 1e-9 * to_pressure);
+  }
+  // Over the whole run the mean force on both walls together is 2 m v^2/(L - d), up to one hit.
+  double impulse = 0.0;
+  for (const double f : r.total_series) impulse += f * r.series_dt;
+  const double expected = hits(first_right, 0.0, 0.1) + hits(first_left, 0.0, 0.1);
+  EXPECT_NEAR(impulse / (2.0 * m * v), expected, 1e-9);
+  EXPECT_NEAR(impulse / 0.1, 2.0 * m * v * v / (L - d), 2.0 * m * v / 0.1);
+}
