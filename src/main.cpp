@@ -118,7 +118,8 @@ void print_run_summary(const RunResult& r, const std::string& output) {
     std::printf("cracks          %zu (%td lasting >= 0.4 sqrt(d/g))\n", r.cracks.size(), lasting);
     int agree = 0;
     for (const Crack& c : r.cracks) {
-      std::printf("  t = %.4f s at h/h0 = %.2f, %s%s; h_d < h0/2 predicts %s\n", c.t_open, c.relative_height,
+      std::printf("  t = %.4f s at h/h0 = %.2f (mass below %.2f), %s%s; h_d < h0/2 predicts %s\n", c.t_open,
+                  c.relative_height, c.mass_below,
                   c.stable ? "stable (grew)" : (c.t_close >= 0 ? "closed" : "open"), c.lasting ? ", lasting" : "",
                   c.predicted_stable ? "stable" : "unstable");
       agree += c.stable == c.predicted_stable;

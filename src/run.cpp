@@ -171,7 +171,7 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
   }
   // The continuum model's verdicts on what was measured (paper III B): each crack's stability
   // by h_d < h0/2, and the product law (Eq. 9) on the blocks against the compact pile's Gamma_0.
-  for (Crack& crack : r.cracks) crack.predicted_stable = crack_is_stable(crack.relative_height, 1.0);
+  for (Crack& crack : r.cracks) crack.predicted_stable = crack_is_stable(crack.mass_below, 1.0);
   if (r.fall.points > 0 && r.fall.gamma > 0.0)
     for (double product : r.blocks.product)
       r.blocks.product_residual.push_back(product_law_residual(std::span<const double>(&product, 1), r.fall.gamma));

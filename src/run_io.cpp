@@ -276,7 +276,7 @@ void hard_link(h5::Group& root, const std::string& target, const std::string& li
 // series of all cracks concatenated in crack order: crack i's samples are
 // [series_start[i], series_start[i + 1]) of series_t and series_width.
 void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
-  std::vector<double> t_open, height, relative_height, t_close, series_t, series_width;
+  std::vector<double> t_open, height, relative_height, mass_below, t_close, series_t, series_width;
   std::vector<int64_t> stable, predicted_stable, lasting, series_start{0};
   for (size_t i = 0; i < cracks.size(); ++i) {
     const Crack& c = cracks[i];
@@ -287,6 +287,7 @@ void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
     t_open.push_back(c.t_open);
     height.push_back(c.height);
     relative_height.push_back(c.relative_height);
+    mass_below.push_back(c.mass_below);
     t_close.push_back(c.t_close);
     stable.push_back(c.stable ? 1 : 0);
     predicted_stable.push_back(c.predicted_stable ? 1 : 0);
@@ -299,6 +300,7 @@ void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
   g.write("t_open", t_open);
   g.write("height", height);
   g.write("relative_height", relative_height);
+  g.write("mass_below", mass_below);
   g.write("t_close", t_close);
   g.write("stable", stable);
   g.write("predicted_stable", predicted_stable);
@@ -311,13 +313,14 @@ void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
 std::vector<Crack> read_cracks(const h5::Group& g) {
   const auto t_open = g.read_doubles("t_open"), height = g.read_doubles("height");
   const auto relative_height = g.read_doubles("relative_height");
+  const auto mass_below = g.read_doubles("mass_below");
   const auto t_close = g.read_doubles("t_close");
   const auto stable = g.read_int64s("stable"), start = g.read_int64s("series_start");
   const auto predicted_stable = g.read_int64s("predicted_stable");
   const auto lasting = g.read_int64s("lasting");
   const auto series_t = g.read_doubles("series_t"), series_width = g.read_doubles("series_width");
   const size_t n = t_open.size();
-  if (height.size() != n || relative_height.size() != n || t_close.size() != n ||
+  if (height.size() != n || relative_height.size() != n || mass_below.size() != n || t_close.size() != n ||
       stable.size() != n || predicted_stable.size() != n || lasting.size() != n || start.size() != n + 1 ||
       series_t.size() != series_width.size())
     bad_layout(g, "crack columns of different lengths");
@@ -330,6 +333,7 @@ std::vector<Crack> read_cracks(const h5::Group& g) {
     c.t_open = t_open[i];
     c.height = height[i];
     c.relative_height = relative_height[i];
+    c.mass_below = mass_below[i];
     c.t_close = t_close[i];
     c.stable = stable[i] != 0;
     c.predicted_stable = predicted_stable[i] != 0;

@@ -144,6 +144,7 @@ inline RunResult full_sample_run(const Scene& scene) {
   stable.t_open = 0.021;
   stable.height = y_crack;
   stable.relative_height = y_crack / h0;
+  stable.mass_below = 0.3;
   stable.stable = true;
   stable.predicted_stable = true;
   stable.lasting = true;
@@ -155,6 +156,7 @@ inline RunResult full_sample_run(const Scene& scene) {
   closed.t_open = 0.043;
   closed.height = 0.8 * h0;
   closed.relative_height = 0.8;
+  closed.mass_below = 0.75;
   closed.t_close = 0.058;
   closed.t = {0.043, 0.05, 0.058};
   closed.width = {1.5e-3, 1.9e-3, 0.0};
@@ -162,6 +164,7 @@ inline RunResult full_sample_run(const Scene& scene) {
   glimpse.t_open = 0.07;
   glimpse.height = 0.5 * h0;
   glimpse.relative_height = 0.5;
+  glimpse.mass_below = 0.45;
   glimpse.t_close = 0.07;
   r.cracks = {stable, closed, glimpse};
 

@@ -217,9 +217,36 @@ TEST(BlocksAndCracks, OneCrackAtTheGapHeight) {
   EXPECT_NEAR(cracks[0].height, height, 1e-12);
   EXPECT_EQ(obs.initial_height(), kPileHeight);
   EXPECT_NEAR(cracks[0].relative_height, height / kPileHeight, 1e-12);
+  const auto lower = std::count_if(s.y.begin(), s.y.end(), [&](double y) { return y < p.lower_top(); });
+  EXPECT_EQ(lower, 95);  // rows of 10 and 9 disks, five of each below the gap
+  EXPECT_EQ(cracks[0].mass_below, 95.0 / 190.0);
   ASSERT_EQ(cracks[0].width.size(), 1u);
   EXPECT_NEAR(cracks[0].width[0], p.width(3.0 * d), 1e-12);
   EXPECT_LT(cracks[0].t_close, 0.0);
+}
+
+TEST(BlocksAndCracks, ADilatedLowerBlockRaisesTheCrackButNotTheMassBelowIt) {
+  // The continuum model splits a compact pile (paper III B): its h_d counts material, which a
+  // dilated lower part spreads over more height. Stretch the lower block's rows by 15 %
+  // (neighbour gaps stay below the 0.2 d bond cutoff, so it stays one block).
+  const TwoBlocks p;
+  const double d = p.scene.particles.diameter;
+  Snapshot s = p.at(0.0, 3.0 * d);
+  const double compact_height = [&] {
+    BlocksAndCracks obs(every_millisecond(), 0.0, p.scene.gravity, kPileHeight);
+    obs.on_sample(s, p.context());
+    return obs.cracks().at(0).height;
+  }();
+  for (size_t i = 0; i < s.y.size(); ++i) {
+    if (p.upper(i)) s.y[i] += 0.15 * 9.0 * p.row_height;  // the upper block keeps its distance
+    else s.y[i] = p.y0 + 1.15 * (s.y[i] - p.y0);
+  }
+  BlocksAndCracks obs(every_millisecond(), 0.0, p.scene.gravity, kPileHeight);
+  obs.on_sample(s, p.context());
+  const std::vector<Crack> cracks = obs.cracks();
+  ASSERT_EQ(cracks.size(), 1u);
+  EXPECT_NEAR(cracks[0].height - compact_height, 0.15 * 9.0 * p.row_height, 1e-12);
+  EXPECT_EQ(cracks[0].mass_below, 95.0 / 190.0);
 }
 
 TEST(BlocksAndCracks, InvertedVCrackHeightAndWidth) {

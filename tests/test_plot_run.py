@@ -81,6 +81,7 @@ class RunFiles(unittest.TestCase):
         run, params = fallens_h5.read_run_file(self.full)
         self.assertEqual([c["stable"] for c in run["cracks"]], [True, False, False])
         self.assertEqual([c["lasting"] for c in run["cracks"]], [True, False, False])
+        self.assertEqual([c["mass_below"] for c in run["cracks"]], [0.3, 0.75, 0.45])
         self.assertEqual(len(run["cracks"][0]["t"]), len(run["cracks"][0]["width"]))
         self.assertEqual(len(run["cracks"][2]["t"]), 0)
         self.assertEqual(run["pressure"]["window"], 0.01)

@@ -97,7 +97,9 @@ TEST(RunScene, AllMeasurementsFillFieldsOfTheRightShape) {
     EXPECT_GT(c.relative_height, 0.0);
     EXPECT_LT(c.relative_height, 1.0);
     EXPECT_EQ(c.relative_height, c.height / r.fall.h0);  // the same h0 as S0's: the lattice's
-    EXPECT_EQ(c.predicted_stable, c.relative_height < 0.5);  // the continuum criterion h_d < h0/2
+    EXPECT_GT(c.mass_below, 0.0);
+    EXPECT_LT(c.mass_below, 1.0);
+    EXPECT_EQ(c.predicted_stable, c.mass_below < 0.5);  // the continuum criterion h_d < h0/2
     const double lasted = (c.t_close >= 0.0 ? c.t_close : r.end_time) - c.t_open;
     EXPECT_EQ(c.lasting, lasted >= 0.4 * std::sqrt(scene.particles.diameter / scene.gravity));  // 5 ms
     if (c.lasting) t_fit_end = std::min(t_fit_end, c.t_open);

@@ -90,6 +90,7 @@ void expect_equal(const RunResult& a, const RunResult& b) {
     EXPECT_SAME(a.cracks[i], b.cracks[i], t_open);
     EXPECT_SAME(a.cracks[i], b.cracks[i], height);
     EXPECT_SAME(a.cracks[i], b.cracks[i], relative_height);
+    EXPECT_SAME(a.cracks[i], b.cracks[i], mass_below);
     EXPECT_SAME(a.cracks[i], b.cracks[i], t_close);
     EXPECT_EQ(a.cracks[i].stable, b.cracks[i].stable);
     EXPECT_EQ(a.cracks[i].predicted_stable, b.cracks[i].predicted_stable);

@@ -94,9 +94,10 @@ def read_cracks(group):
             "t_open": float(group["t_open"][i]),
             "height": float(group["height"][i]),
             "relative_height": float(group["relative_height"][i]),
+            "mass_below": float(group["mass_below"][i]),   # h_d / h0 of the compact pile
             "t_close": float(group["t_close"][i]),   # < 0: still open at the end
             "stable": bool(group["stable"][i]),
-            "predicted_stable": bool(group["predicted_stable"][i]),   # h_d < h0/2
+            "predicted_stable": bool(group["predicted_stable"][i]),   # mass_below < 1/2
             "lasting": bool(group["lasting"][i]),   # open >= 0.4 sqrt(d/g)
             "t": t[lo:hi],
             "width": width[lo:hi],

@@ -72,10 +72,11 @@ def cracks(g):
     if "cracks" not in g:
         return []
     c = g["cracks"]
-    return [dict(t_open=float(t), h=float(h), stable=bool(st), t_close=float(tc), predicted=bool(pr),
-                 lasting=bool(la))
-            for t, h, st, tc, pr, la in zip(c["t_open"][()], c["relative_height"][()], c["stable"][()],
-                                            c["t_close"][()], c["predicted_stable"][()], c["lasting"][()])]
+    return [dict(t_open=float(t), h=float(h), mass=float(m), stable=bool(st), t_close=float(tc),
+                 predicted=bool(pr), lasting=bool(la))
+            for t, h, m, st, tc, pr, la in zip(c["t_open"][()], c["relative_height"][()], c["mass_below"][()],
+                                               c["stable"][()], c["t_close"][()], c["predicted_stable"][()],
+                                               c["lasting"][()])]
 
 
 def crack_widths(g):
@@ -216,6 +217,9 @@ def claim_cracks(f):
                 stable=len(stable),
                 stable_below_half=(sum(c["h"] < 0.5 for c in stable) / len(stable)) if stable else math.nan,
                 predicted_stable=sum(c["predicted"] for c in all_c),
+                below_half=sum(c["h"] < 0.5 for c in all_c),
+                median_height=float(np.median([c["h"] for c in all_c])) if all_c else math.nan,
+                median_mass_below=float(np.median([c["mass"] for c in all_c])) if all_c else math.nan,
                 corr_t_open_height=float(np.corrcoef(np.array(order).T)[0, 1]) if len(order) > 2 else math.nan,
                 shape=crack_shape(gs), wide=wide_cracks(gs))
 

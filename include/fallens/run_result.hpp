@@ -43,9 +43,13 @@ struct Crack {
   double t_open = 0.0;            // s, first seen
   double height = 0.0;            // m, gap centre above the pile bottom at opening
   double relative_height = 0.0;   // height / h0, h0 = layers * row height (as for S0)
+  // Of the particles in blocks at opening, the fraction in the blocks below it: h_d / h0 of the
+  // compact pile the continuum model splits (paper III B, sub-piles of heights h_d and h0 - h_d).
+  // The geometric height overstates it once the lower part has dilated.
+  double mass_below = 0.0;
   double t_close = -1.0;          // s, when it closed; < 0 if still open at the end
   bool stable = false;            // it grew (paper: expected only below h0/2)
-  bool predicted_stable = false;  // the continuum criterion h_d < h0/2 (paper III B, Eq. 8)
+  bool predicted_stable = false;  // the continuum criterion h_d < h0/2 (paper III B, Eq. 8), on mass_below
   // It stayed open at least 0.4 sqrt(d/g) (5 ms for the paper's 1.5 mm beads): long enough for
   // the stress to reset, unlike the gaps that rattle open and shut within an analysis or two.
   bool lasting = false;

@@ -232,6 +232,8 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
   std::vector<bool> continued(open_.size(), false);
   std::vector<OpenCrack> still_open;
   const double bottom = pile_bottom(blocks);
+  std::vector<size_t> up_to(blocks.size() + 1, 0);  // particles in blocks 0 .. b-1
+  for (size_t b = 0; b < blocks.size(); ++b) up_to[b + 1] = up_to[b] + blocks[b].particles.size();
   for (size_t b = 0; b + 1 < blocks.size(); ++b) {
     const CrackInterface face = crack_interface(s, c.radius, blocks[b], blocks[b + 1], spec_);
     const double width = face.width;
@@ -252,6 +254,7 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
       crack.t_open = s.time;
       crack.height = face.height - bottom;
       crack.relative_height = crack.height / h0_;
+      crack.mass_below = static_cast<double>(up_to[b + 1]) / static_cast<double>(up_to.back());
       index = cracks_.size();
       cracks_.push_back(std::move(crack));
     }
