@@ -3,9 +3,11 @@
 //   fallens plan ENSEMBLE.yaml                       the expanded run table, nothing run
 //   [mpirun -n N] fallens ENSEMBLE.yaml [-o FILE] [--resume] [--shard I/N]
 //   fallens merge OUT.h5 SHARD.h5...                 shards of an array job into one file
-#include <malloc.h>
 #include <mpi.h>
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -109,8 +111,8 @@ void print_run_summary(const RunResult& r, const std::string& output) {
   // (lag-1 correlation 0.99 in the paper's scene), and seeds scatter Gamma 6-9 times more
   // than one run's error says. So they are not shown as the error of Gamma.
   if (r.fall.points > 0)
-    std::printf("Gamma           %.4f  (fit to t = %.3f s, S0 = %.2f; fit residual s.e. %.4f)\n"
-                "K mu_w          %.4f  (Eq. 7; fit residual s.e. %.4f)\n"
+    std::printf("Gamma           %.4f  (fit to t = %.3f s, S0 = %.2f; fit s.e. %.4f, assuming independent residuals)\n"
+                "K mu_w          %.4f  (Eq. 7; fit s.e. %.4f)\n"
                 "                their error is the spread over seeds: run an ensemble\n",
                 r.fall.gamma, r.fall.t_fit_end, r.fall.S0, r.fall.gamma_stderr, r.fall.K_mu_w, r.fall.K_mu_w_stderr);
   if (!r.cracks.empty() || !r.blocks.t.empty()) {
@@ -230,6 +232,20 @@ int cmd_merge(int argc, char** argv) {
   return merge_shards(output, shards);
 }
 
+// A rank runs one run after another, each allocating and freeing the same few megabytes (its
+// particles, its measurements, its file image). By default glibc maps blocks over 128 kB afresh
+// each time and returns them at free, so every run faults its pages in again (about a third of
+// the time a paper-scene run spends outside its simulation here). Keep freed memory in the heap
+// for the next run instead; blocks of 32 MB and more are still mapped and returned. 32 MB is the
+// largest threshold every glibc accepts (older ones refuse more); the trim threshold is set only
+// once that succeeded, since setting it alone would freeze the mmap threshold at 128 kB. Only a
+// speed setting: where it is refused or not glibc, nothing else changes.
+void keep_freed_memory() {
+#ifdef __GLIBC__
+  if (mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1) mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 int cmd_ensemble(int argc, char** argv) {
   CLI::App app{"Run an ensemble: independent runs spread over all MPI ranks, one HDF5 file.", "fallens"};
   std::string path, output, shard;
@@ -242,14 +258,7 @@ int cmd_ensemble(int argc, char** argv) {
   app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
   app.set_version_flag("--version", "fallens " FALLENS_VERSION);
   if (const int stop = parse_command_line(app, argc, argv, "fallens ENSEMBLE.yaml"); stop >= 0) return stop;
-  // A rank runs one run after another, each allocating and freeing the same few megabytes
-  // (its particles, its measurements, its file image). By default glibc maps blocks over
-  // 128 kB afresh each time and returns them at free, so every run faults its pages in again
-  // (about a third of the time a paper-scene run spends outside its simulation here). Keep
-  // freed memory in the heap for the next run instead; blocks of 64 MB and more are still
-  // mapped and returned.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  keep_freed_memory();
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <concepts>
 #include <stdexcept>
 #include <type_traits>
@@ -313,7 +314,9 @@ void write_cracks(h5::Group& run, const std::vector<Crack>& cracks) {
 std::vector<Crack> read_cracks(const h5::Group& g) {
   const auto t_open = g.read_doubles("t_open"), height = g.read_doubles("height");
   const auto relative_height = g.read_doubles("relative_height");
-  const auto mass_below = g.read_doubles("mass_below");
+  // Files of fallens 0.2 have no mass_below: NaN, and their predicted_stable used the height.
+  const auto mass_below = g.has("mass_below") ? g.read_doubles("mass_below")
+                                              : std::vector<double>(t_open.size(), std::nan(""));
   const auto t_close = g.read_doubles("t_close");
   const auto stable = g.read_int64s("stable"), start = g.read_int64s("series_start");
   const auto predicted_stable = g.read_int64s("predicted_stable");

@@ -47,9 +47,9 @@ WallSpan wall_span(const Scene& scene) {
   // About as deep as a particle leaving the lattice downwards at v0 falls freely; a piston that
   // stays keeps every particle above its top. Not a strict bound: relaxed speeds exceed v0 and
   // collisions push rain down faster (2 d deeper by t = 0.08 s in the paper's scene). Wall
-  // contacts below it are rare, since rain keeps off the walls: their impulse counts in the
-  // total pressure series but in no segment (measured: 1e-16 of the total there), and a
-  // friction map gives them the wall's base coefficients.
+  // contacts below it are rare, since rain keeps off the walls: those below the lowest pressure
+  // segment (lo - d, rounded down to a segment) count in the total series only (measured: 1e-16
+  // of the total there), and those below lo get a friction map's base coefficients.
   const double lo = scene.protocol.remove_piston
                         ? -(0.5 * scene.gravity * t * t + scene.protocol.v0 * t)
                         : 0.0;

@@ -310,6 +310,9 @@ void enable_all(MeasurementSpec& m) {
 std::optional<Item> listed(const Reader& r, const Fields& f, std::string_view name) {
   const Item* i = f.get(name);
   if (!i) return std::nullopt;
+  // In a scene file `top:` reads as on; set by an ensemble, `null` more likely means off.
+  if (i->value.IsNull() && r.substituted(*i))
+    r.fail(*i, "null would turn it on with its defaults: give false to leave it out, or {} to keep it on");
   if (!i->value.IsScalar()) return *i;
   bool on = false;
   if (!YAML::convert<bool>::decode(i->value, on))
@@ -657,7 +660,7 @@ void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::No
   std::string prefix;
   for (size_t k = 0; k < parts.size(); ++k) {
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
-      throw ConfigError(where.file, where.key_line, where.path,  // the key goes too deep
+      throw ConfigError(where.file, where.key_line, where.path,  // the key goes too deep, or no scene mapping
                         "cannot set it: '" + (prefix.empty() ? std::string("the scene") : prefix) +
                             "' is " + describe(node) + ", not a mapping");
     if (k + 1 == parts.size()) break;

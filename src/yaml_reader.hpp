@@ -71,6 +71,11 @@ class Reader {
   [[nodiscard]] uint64_t unsigned_integer(const Item& at) const;
   [[nodiscard]] bool boolean(const Item& at) const;
   [[nodiscard]] std::string string(const Item& at) const;
+  // Whether an ensemble's set or sweep put exactly this entry here (not the scene file).
+  [[nodiscard]] bool substituted(const Item& at) const {
+    const Substitution* s = substitution(at.path);
+    return s && s->path == at.path;
+  }
 
  private:
   [[nodiscard]] const Substitution* substitution(const std::string& path) const;

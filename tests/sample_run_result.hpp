@@ -164,7 +164,7 @@ inline RunResult full_sample_run(const Scene& scene) {
   glimpse.t_open = 0.07;
   glimpse.height = 0.5 * h0;
   glimpse.relative_height = 0.5;
-  glimpse.mass_below = 0.45;
+  glimpse.mass_below = 0.55;
   glimpse.t_close = 0.07;
   r.cracks = {stable, closed, glimpse};
 

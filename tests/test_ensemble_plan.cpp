@@ -173,6 +173,10 @@ TEST(EnsemblePlan, SetSwitchesOffAMeasurementTheBaseSceneLists) {
   EXPECT_TRUE(plan.runs.at(0).scene.measure.top.enabled);
   // The run's canonical scene, stored with its results, lists only what it measures.
   EXPECT_EQ(plan.runs.at(0).scene_yaml.find("snapshots"), std::string::npos);
+  // null is ambiguous there (a scene's bare `snapshots:` is on), so it is refused.
+  EXPECT_EQ(error_of(base + "set: {measure.snapshots: null}\n"),
+            "ens.yaml:3: measure.snapshots: null would turn it on with its defaults: give false to leave it out, "
+            "or {} to keep it on (run 0: base seed)");
 }
 
 TEST(EnsemblePlan, ANarrowerSweepRefinesAWiderOne) {

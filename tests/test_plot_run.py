@@ -9,6 +9,7 @@ and that it skips all four, saying why, for the minimal one. Exit status 77 (cte
 h5py, numpy or matplotlib is missing.
 """
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -81,7 +82,7 @@ class RunFiles(unittest.TestCase):
         run, params = fallens_h5.read_run_file(self.full)
         self.assertEqual([c["stable"] for c in run["cracks"]], [True, False, False])
         self.assertEqual([c["lasting"] for c in run["cracks"]], [True, False, False])
-        self.assertEqual([c["mass_below"] for c in run["cracks"]], [0.3, 0.75, 0.45])
+        self.assertEqual([c["mass_below"] for c in run["cracks"]], [0.3, 0.75, 0.55])
         self.assertEqual(len(run["cracks"][0]["t"]), len(run["cracks"][0]["width"]))
         self.assertEqual(len(run["cracks"][2]["t"]), 0)
         self.assertEqual(run["pressure"]["window"], 0.01)
@@ -91,6 +92,13 @@ class RunFiles(unittest.TestCase):
                             ("packing", "pressure", "top", "cracks", "blocks", "energy",
                              "snapshots")))
         self.assertTrue(np.isnan(minimal["attrs"]["energy_residual"]))
+        # A file of fallens 0.2 has no cracks/mass_below: it reads, with NaN there.
+        old = os.path.join(self.tmp.name, "old.h5")
+        shutil.copy(self.full, old)
+        with h5py.File(old, "r+") as f:
+            del f["run/cracks/mass_below"]
+        run_old, _ = fallens_h5.read_run_file(old)
+        self.assertTrue(all(np.isnan(c["mass_below"]) for c in run_old["cracks"]))
 
     def test_h5md_structure(self):
         with h5py.File(self.full, "r") as f:

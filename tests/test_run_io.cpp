@@ -166,6 +166,22 @@ TEST_F(RunIo, FullRunRoundTripsExactly) {
                                       "snapshots", "timing", "top"}));
 }
 
+// A run file of fallens 0.2 has no cracks/mass_below: it still reads, with NaN there.
+TEST_F(RunIo, ARunWithoutMassBelowReadsWithNaN) {
+  const RunResult r = full_sample_run(sample_scene());
+  write_sample_file(r);
+  {
+    h5::File f = h5::File::open_rw(path("runs.h5"));
+    h5::Group cracks = f.root().open_group("runs/000000/cracks");
+    cracks.remove("mass_below");
+  }
+  const h5::File f = h5::File::open_read(path("runs.h5"));
+  const RunResult back = read_run(f.root().open_group("runs/000000"));
+  ASSERT_EQ(back.cracks.size(), r.cracks.size());
+  for (const Crack& c : back.cracks) EXPECT_TRUE(std::isnan(c.mass_below));
+  EXPECT_EQ(back.cracks[0].relative_height, r.cracks[0].relative_height);
+}
+
 // The indicators alone (what the ensemble's target needs) match the full read, without series.
 TEST_F(RunIo, IndicatorsReadAloneMatchTheFullRun) {
   const RunResult r = full_sample_run(sample_scene());

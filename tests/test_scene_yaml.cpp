@@ -216,7 +216,8 @@ TEST(SceneYaml, PresentMeasurementIsOnAbsentIsOff) {
 }
 
 TEST(SceneYaml, AMeasurementListedAsFalseIsOffAndAsTrueOnWithItsDefaults) {
-  const Scene s = parse_scene_text("measure:\n  top: false\n  energy: true\n  snapshots: no\n", "m.yaml");
+  const Scene s = parse_scene_text("measure:\n  top: false\n  energy: true\n  snapshots: no\n  cracks: ~\n", "m.yaml");
+  EXPECT_TRUE(s.measure.cracks.enabled);  // in a scene file a bare or null entry is on
   EXPECT_FALSE(s.measure.top.enabled);
   EXPECT_TRUE(s.measure.energy.enabled);
   EXPECT_EQ(s.measure.energy.dt, EnergySpec{}.dt);

@@ -94,7 +94,8 @@ def read_cracks(group):
             "t_open": float(group["t_open"][i]),
             "height": float(group["height"][i]),
             "relative_height": float(group["relative_height"][i]),
-            "mass_below": float(group["mass_below"][i]),   # h_d / h0 of the compact pile
+            # h_d / h0 of the compact pile; absent (NaN) in files of fallens 0.2
+            "mass_below": float(group["mass_below"][i]) if "mass_below" in group else float("nan"),
             "t_close": float(group["t_close"][i]),   # < 0: still open at the end
             "stable": bool(group["stable"][i]),
             "predicted_stable": bool(group["predicted_stable"][i]),   # mass_below < 1/2

@@ -75,6 +75,21 @@ grep -qxF "$W/my study/tiny ens.yaml" sbatch.log || fail "the ensemble path reac
 grep -qxF "$W/my results/out put.shards" sbatch.log || fail "the shard directory reached sbatch split: $(cat sbatch.log)"
 grep -qxF "$W/my results/out put.h5" sbatch.log || fail "the output path reached sbatch split: $(cat sbatch.log)"
 [ -d "my results" ] || fail "the output directory was not created"
+
+# A fallens that cannot run here (a library only the jobs' MODULES provide): warned, submitted.
+printf '#!/bin/bash\necho "fallens: error while loading shared libraries: libhdf5_serial.so.103" >&2\nexit 127\n' > bin/fallens-nolib
+chmod +x bin/fallens-nolib
+rm -f sbatch.log
+out=$(FALLENS=$W/bin/fallens-nolib "$SUBMIT" "$ens" out.h5 2>err.txt) || fail "submit with an unrunnable fallens failed: $(cat err.txt)"
+[ "$(cat err.txt)" = "submit: warning: '$W/bin/fallens-nolib plan' could not run here (exit 127: fallens: error while loading shared libraries: libhdf5_serial.so.103): '$ens' not checked" ] \
+  || fail "unrunnable fallens: stderr '$(cat err.txt)'"
+[ "$out" = "single 103 fallens.sbatch: $W/$ens -> $W/out.h5" ] || fail "unrunnable fallens: submit said '$out'"
+# Not found here but MODULES set (the jobs load it): warned, submitted.
+rm -f sbatch.log
+out=$(MODULES=fallens FALLENS=/nonexistent/fallens "$SUBMIT" "$ens" out.h5 2>err.txt) || fail "submit with MODULES failed: $(cat err.txt)"
+[ "$(cat err.txt)" = "submit: warning: '/nonexistent/fallens' not found here (MODULES=fallens is loaded only in the jobs): '$ens' not checked" ] \
+  || fail "MODULES: stderr '$(cat err.txt)'"
+[ -s sbatch.log ] || fail "MODULES: nothing submitted"
 [ "$failed" = 0 ] || exit 1
-echo "ok: submit --array 2 with spaces in the paths"
+echo "ok: submit --array 2 with spaces in the paths; unrunnable fallens warned"
 echo "ALL OK"

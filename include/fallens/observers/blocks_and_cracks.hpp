@@ -31,10 +31,18 @@
 // window). A crack closes (t_close) at the first analysis where no interface continues it: its
 // blocks merged, or one of them stopped being a block.
 //
+// Mass below. The continuum model splits a compact pile into sub-piles of heights h_d and
+// h0 - h_d (paper III B), so its h_d / h0 counts material: a crack's mass_below is the fraction of
+// the particles in blocks at its opening that lie in the blocks below it. Rain and flyers, in no
+// block, count on neither side: they are no longer part of a sub-pile the walls hold. The
+// geometric relative_height overstates h_d / h0 once the lower part has dilated or shed rain.
+//
 // Stability. A crack is stable when it is still open at the last analysis and its last width
 // exceeds twice its first width, a first width below bin_height d counting as bin_height d (the
 // resolution below which a width is not known better). The model predicts stable cracks only
-// below h0/2 (crack_is_stable in continuum_model.hpp).
+// below h0/2 (crack_is_stable in continuum_model.hpp), which the run layer applies to
+// mass_below; the ensemble summary's "below h0/2" counts use the geometric relative_height, the
+// paper's "lower half of the pile" as seen.
 //
 // Accelerations. Gamma_i = -a_i/g where a_i is the mean change of vertical velocity of block i's
 // particles since the previous analysis, over the interval: the centre-of-mass acceleration of
