@@ -383,6 +383,10 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
     e.inline_scene = false;
     plan.scene_file = e.base_file;
   } else {
+    // A file name under `scene:` would otherwise surface only when a setting descends into it.
+    if (base->value.IsDefined() && !base->value.IsNull() && !base->value.IsMap())
+      r.fail(*base, "must be the scene itself, a mapping, got " + detail::describe(base->value) +
+                        "; to name a scene file, write scene_file: instead");
     e.base_file = source_name;
   }
 

@@ -659,6 +659,10 @@ void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::No
   node.reset(root);  // reset rebinds; operator= would overwrite the root's content
   std::string prefix;
   for (size_t k = 0; k < parts.size(); ++k) {
+    // `top: true` reads as `top: {}` (listed): a setting below it refines it.
+    bool on = false;
+    if (k == 2 && parts[0] == "measure" && node.IsScalar() && YAML::convert<bool>::decode(node, on) && on)
+      node = YAML::Node(YAML::NodeType::Map);
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
       throw ConfigError(where.file, where.key_line, where.path,  // the key goes too deep, or no scene mapping
                         "cannot set it: '" + (prefix.empty() ? std::string("the scene") : prefix) +

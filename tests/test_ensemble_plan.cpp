@@ -165,6 +165,21 @@ TEST(EnsemblePlan, SetChangesTheBaseAndReplacesOtherSpellings) {
   EXPECT_EQ(plan_of("scene:\nset: {particles.count: 10}\n").runs.at(0).scene.particles.count, 10);
 }
 
+TEST(EnsemblePlan, ASweepRefinesAMeasurementTheBaseTurnsOnAsTrue) {
+  const EnsemblePlan plan =
+      plan_of("scene:\n  measure: {top: true}\nsweep:\n  - {key: measure.top.dt, values: [0.001, 0.002]}\n");
+  ASSERT_EQ(plan.runs.size(), 2u);
+  EXPECT_TRUE(plan.runs[0].scene.measure.top.enabled);
+  EXPECT_EQ(plan.runs[0].scene.measure.top.dt, 0.001);
+  EXPECT_EQ(plan.runs[1].scene.measure.top.dt, 0.002);
+}
+
+TEST(EnsemblePlan, AFileNameUnderSceneIsReportedThereWithTheRightKey) {
+  EXPECT_EQ(error_of("scene: base.yaml\nsweep:\n  - {key: gravity, values: [1, 2]}\n"),
+            "ens.yaml:1: scene: must be the scene itself, a mapping, got 'base.yaml'; to name a scene "
+            "file, write scene_file: instead");
+}
+
 TEST(EnsemblePlan, SetSwitchesOffAMeasurementTheBaseSceneLists) {
   const std::string base = "scene:\n  measure: {top: {}, snapshots: {times: [0, 0.05]}}\n";
   ASSERT_TRUE(plan_of(base).runs.at(0).scene.measure.snapshots.enabled);
