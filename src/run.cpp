@@ -71,9 +71,11 @@ struct Measurements {
     if (m.packing.enabled) engine.add_observer(packing.emplace(m.packing, scene.radius()));
     if (m.pressure.enabled)
       engine.add_observer(pressure.emplace(m.pressure, wall_segments(scene, m.pressure.segment_layers), t_end));
-    if (m.top.enabled) engine.add_observer(top.emplace(m.top, m.cracks, t_end));
+    // The pile top's bottom and the cracks need the same blocks at the times they share.
+    const auto blocks = std::make_shared<BlockFinder>(m.cracks);
+    if (m.top.enabled) engine.add_observer(top.emplace(m.top, m.cracks, t_end, blocks));
     if (m.cracks.enabled)
-      engine.add_observer(cracks.emplace(m.cracks, t_end, scene.gravity, initial_pile_height(scene)));
+      engine.add_observer(cracks.emplace(m.cracks, t_end, scene.gravity, initial_pile_height(scene), blocks));
     if (m.energy.enabled) engine.add_observer(energy.emplace(m.energy, t_end, engine.counters()));
     if (m.snapshots.enabled) engine.add_observer(snapshots.emplace(m.snapshots));
   }

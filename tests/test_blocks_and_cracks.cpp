@@ -203,6 +203,17 @@ TEST(CrackInterface, InvertedVAtThirtyDegreesToTheWalls) {
   }
 }
 
+TEST(BlockFinder, FindsTheBlocksOncePerSnapshotTime) {
+  const TwoBlocks p;
+  const double d = p.scene.particles.diameter;
+  BlockFinder finder(every_millisecond());
+  EXPECT_EQ(finder.blocks(p.at(0.0, 3.0 * d), p.context()).size(), 2u);
+  // The engine hands every observer one snapshot per time: a second call at that time is the
+  // first one's answer, whatever it is given.
+  EXPECT_EQ(finder.blocks(p.at(0.0, 0.0), p.context()).size(), 2u);
+  EXPECT_EQ(finder.blocks(p.at(1e-3, 0.0), p.context()).size(), 1u);
+}
+
 TEST(BlocksAndCracks, OneCrackAtTheGapHeight) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter;

@@ -186,8 +186,13 @@ CrackInterface crack_interface(const Snapshot& s, double radius, const Block& lo
   return out;
 }
 
-BlocksAndCracks::BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity, double pile_height)
-    : spec_(spec), times_(regular_times(spec.dt, t_end)), gravity_(gravity), h0_(pile_height) {
+BlocksAndCracks::BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity, double pile_height,
+                                 std::shared_ptr<BlockFinder> finder)
+    : spec_(spec),
+      finder_(finder ? std::move(finder) : std::make_shared<BlockFinder>(spec)),
+      times_(regular_times(spec.dt, t_end)),
+      gravity_(gravity),
+      h0_(pile_height) {
   if (!(spec.bin_height > 0.0) || !(spec.min_gap > 0.0) || !(spec.bond_gap > 0.0))
     throw std::invalid_argument("cracks: bin_height, bond_gap and min_gap must be positive");
   if (!(pile_height > 0.0)) throw std::invalid_argument("cracks: the pile height h0 must be positive");
@@ -195,7 +200,7 @@ BlocksAndCracks::BlocksAndCracks(const CrackSpec& spec, double t_end, double gra
 
 void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
   if (!std::binary_search(times_.begin(), times_.end(), s.time)) return;  // another's time
-  const std::vector<Block> blocks = find_blocks(s, c.radius, c.width, spec_);
+  const std::vector<Block>& blocks = finder_->blocks(s, c);
   const size_t n = s.y.size();
   std::vector<int32_t> block_of(n, -1);
   for (size_t b = 0; b < blocks.size(); ++b)

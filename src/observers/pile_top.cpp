@@ -9,8 +9,10 @@
 
 namespace fallens {
 
-PileTop::PileTop(const TopSpec& spec, const CrackSpec& block_rule, double t_end)
-    : block_rule_(block_rule), times_(regular_times(spec.dt, t_end)) {
+PileTop::PileTop(const TopSpec& spec, const CrackSpec& block_rule, double t_end,
+                 std::shared_ptr<BlockFinder> finder)
+    : finder_(finder ? std::move(finder) : std::make_shared<BlockFinder>(block_rule)),
+      times_(regular_times(spec.dt, t_end)) {
   if (!(block_rule.bin_height > 0.0))
     throw std::invalid_argument("top: the block rule's bin_height must be positive");
 }
@@ -23,7 +25,7 @@ void PileTop::on_sample(const Snapshot& s, const SnapshotContext& c) {
     sum += y;
   }
   for (const double vy : s.vy) sum_v += vy;
-  const std::vector<Block> blocks = find_blocks(s, c.radius, c.width, block_rule_);
+  const std::vector<Block>& blocks = finder_->blocks(s, c);
   result_.t.push_back(s.time);
   result_.h_top.push_back(top);
   result_.h_bottom.push_back(pile_bottom(blocks));  // NaN without a block

@@ -48,6 +48,7 @@
 // particles since the previous analysis, over the interval: the centre-of-mass acceleration of
 // exactly that material (internal collisions cancel, only walls and neighbours act).
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "fallens/measurement_spec.hpp"
@@ -79,13 +80,38 @@ CrackInterface crack_interface(const Snapshot& snapshot, double radius, const Bl
 // The lowest block bottom, NaN without blocks.
 double pile_bottom(const std::vector<Block>& blocks);
 
+// The blocks of the latest snapshot, found once however many measurements ask for them: the
+// pile top and the crack analysis share every crack analysis time, and the engine hands all
+// observers one snapshot per time.
+class BlockFinder {
+ public:
+  explicit BlockFinder(const CrackSpec& rule) : rule_(rule) {}
+  const std::vector<Block>& blocks(const Snapshot& snapshot, const SnapshotContext& context) {
+    if (!found_ || snapshot.time != time_) {
+      blocks_ = find_blocks(snapshot, context.radius, context.width, rule_);
+      time_ = snapshot.time;
+      found_ = true;
+    }
+    return blocks_;
+  }
+  [[nodiscard]] const CrackSpec& rule() const { return rule_; }
+
+ private:
+  CrackSpec rule_;
+  bool found_ = false;
+  double time_ = 0.0;
+  std::vector<Block> blocks_;
+};
+
 class BlocksAndCracks final : public Observer {
  public:
   // Analyses every spec.dt from t = 0 to t_end. Crack heights are given relative to
   // pile_height, the h0 of the continuum model: the run layer passes the lattice's height, the
   // same h0 as S0's (the highest particle at t = 0 flies a few d above the pile). Throws
   // std::invalid_argument unless dt, bin_height, bond_gap, min_gap and pile_height are positive.
-  BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity, double pile_height);
+  // `finder` may be shared with other measurements of the same run (its rule is spec's).
+  BlocksAndCracks(const CrackSpec& spec, double t_end, double gravity, double pile_height,
+                  std::shared_ptr<BlockFinder> finder = nullptr);
 
   [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
   void on_sample(const Snapshot& snapshot, const SnapshotContext& context) override;
@@ -102,6 +128,7 @@ class BlocksAndCracks final : public Observer {
     int32_t lower, upper;      // its blocks at the last analysis
   };
   CrackSpec spec_;
+  std::shared_ptr<BlockFinder> finder_;
   std::vector<double> times_;
   double gravity_;
   double h0_ = 0.0;

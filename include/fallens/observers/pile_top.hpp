@@ -7,9 +7,11 @@
 // h_cm(t) is the centre of mass of all particles: Newton's law for the whole pile,
 // M g Gamma = M g - F_frict (Eq. 4 summed over slices), holds for it exactly, whatever the
 // flyers above the pile and its dilation do to h_top. v_cm(t) is its velocity, the mean vy.
+#include <memory>
 #include <vector>
 
 #include "fallens/measurement_spec.hpp"
+#include "fallens/observers/blocks_and_cracks.hpp"
 #include "fallens/observer.hpp"
 #include "fallens/run_result.hpp"
 
@@ -19,7 +21,9 @@ class PileTop final : public Observer {
  public:
   // Samples every spec.dt from t = 0 to t_end. Throws std::invalid_argument unless dt > 0
   // and the block rule's bin_height > 0.
-  PileTop(const TopSpec& spec, const CrackSpec& block_rule, double t_end);
+  // `finder` may be shared with the crack analysis of the same run (its rule is block_rule).
+  PileTop(const TopSpec& spec, const CrackSpec& block_rule, double t_end,
+          std::shared_ptr<BlockFinder> finder = nullptr);
 
   [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
   void on_sample(const Snapshot& snapshot, const SnapshotContext& context) override;
@@ -27,7 +31,7 @@ class PileTop final : public Observer {
   [[nodiscard]] const TopResult& result() const { return result_; }
 
  private:
-  CrackSpec block_rule_;
+  std::shared_ptr<BlockFinder> finder_;
   std::vector<double> times_;
   TopResult result_;
 };
