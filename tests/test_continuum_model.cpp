@@ -220,6 +220,17 @@ TEST(FitAcrossAspectRatios, RecoversKMuWFromWeightedGamma0) {
   EXPECT_LT(std::abs(f.K_mu_w - K), 3.0 * f.K_mu_w_stderr);
 }
 
+TEST(FitAcrossAspectRatios, ScatterBeyondTheErrorsWidensTheError) {
+  // Two points off the line by far more than their 0.1 % errors: the same weights, so
+  // k = (0.1 + 2 * 0.3) / 5 = 0.14, chi^2 = w ((0.14 - 0.1)^2 + (0.28 - 0.3)^2) = 0.002 w.
+  const std::vector<double> s0{1.0, 2.0}, g0{std::exp(-0.1), std::exp(-0.3)};
+  const std::vector<double> err{0.001 * g0[0], 0.001 * g0[1]};
+  const ExpFit f = fit_K_mu_w_across_aspect_ratios(s0, g0, err);
+  const double w = 1.0 / (0.001 * 0.001);
+  EXPECT_NEAR(f.K_mu_w, 0.14, 1e-12);
+  EXPECT_NEAR(f.K_mu_w_stderr, std::sqrt(0.002 * w / (5.0 * w)), 1e-9);  // sqrt(chi^2/1 / sum w S0^2)
+}
+
 TEST(FitAcrossAspectRatios, EqualWeightsOnExactDataAndSkippedPoints) {
   const std::vector<double> s0{1.0, 2.5, 3.96, 7.0, 2.0};
   std::vector<double> g0;

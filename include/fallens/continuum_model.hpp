@@ -73,7 +73,8 @@ struct ExpFit {
   int points;  // points used (Gamma0 > 0 and finite)
 };
 // Weights 1/sigma_i^2 with sigma_i = gamma0_stderr_i/Gamma0_i (the error of ln Gamma0); the
-// stderr is then absolute, 1/sqrt(sum w S0^2). With gamma0_stderr empty or all zero the weights
+// stderr is then 1/sqrt(sum w S0^2), times sqrt(chi^2 / (n - 1)) where the points scatter about
+// the line by more than their errors (chi^2 / (n - 1) > 1). With gamma0_stderr empty or all zero the weights
 // are equal and the stderr comes from the residual scatter (needs 2 points). Throws
 // std::invalid_argument on length mismatch, or when only some stderr entries are positive.
 ExpFit fit_K_mu_w_across_aspect_ratios(std::span<const double> S0,
