@@ -7,6 +7,6 @@ scene_file: ../scenes/duran1996.yaml
 aspect_ratio:
   values: [1, 2, 3.5, 5]
   at: fixed_width         # layers = round(S0 L / row height), row height = s sqrt(3)/2
-seeds: {count: 8, base: 1000}
-target_standard_error: {quantity: gamma, value: 0.005}  # S0 = 1 and 2 stop after 3 seeds; S0 = 3.5 and 5 take all 8
+seeds: {count: 16, base: 1000}
+target_standard_error: {quantity: gamma, value: 0.005}  # 8 seeds each, then as many as those 8 say, up to 16
 output: duran1996-aspect-ratio.h5

@@ -498,8 +498,8 @@ class Master {
     const auto before = pending_.size();
     std::erase_if(pending_, [&](int64_t i) { return plan_.runs[static_cast<size_t>(i)].point == point; });
     skipped_ += static_cast<int64_t>(before - pending_.size());
-    std::fprintf(stderr, "[fallens] point %lld reached %s standard error <= %.3g with its first %lld runs; %zu runs skipped\n",
-                 (long long)point, plan_.target->quantity.c_str(), plan_.target->value, (long long)kept,
+    std::fprintf(stderr, "[fallens] point %lld: its pilot runs ask for %lld runs for a %s standard error of %.3g; %zu runs skipped\n",
+                 (long long)point, (long long)kept, plan_.target->quantity.c_str(), plan_.target->value,
                  before - pending_.size());
   }
   [[nodiscard]] bool beyond_target(int64_t index) const {

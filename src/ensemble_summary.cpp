@@ -232,11 +232,18 @@ double standard_error(std::span<const double> values) {
 
 int64_t target_cut(std::span<const TargetRun> runs_in_seed_order, double target) {
   std::vector<double> values;
+  double needed = static_cast<double>(kTargetPilotRuns);
   for (size_t k = 0; k < runs_in_seed_order.size(); ++k) {
     const TargetRun& r = runs_in_seed_order[k];
     if (!r.finished) return -1;
-    if (std::isfinite(r.value)) values.push_back(r.value);
-    if (values.size() >= 3 && standard_error(values) <= target) return static_cast<int64_t>(k) + 1;
+    if (!std::isfinite(r.value)) continue;
+    values.push_back(r.value);
+    if (values.size() == kTargetPilotRuns) {
+      const double ratio = sample_sd(values) / target;
+      needed = std::max(needed, std::ceil(ratio * ratio));
+    }
+    if (values.size() >= kTargetPilotRuns && static_cast<double>(values.size()) >= needed)
+      return static_cast<int64_t>(k) + 1;
   }
   return -1;
 }

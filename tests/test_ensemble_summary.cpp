@@ -120,22 +120,29 @@ TEST(StandardError, SampleSdOverRootN) {
   EXPECT_TRUE(std::isnan(standard_error({})));
 }
 
-// Where a point stops under target_standard_error depends on its runs in seed order only.
-TEST(TargetCut, FirstPrefixOfFinishedRunsThatReachesTheTarget) {
+// Where a point stops under target_standard_error depends on its runs in seed order only:
+// Stein's two-stage rule, the count fixed by the first 8 values' spread.
+TEST(TargetCut, ThePilotsSpreadFixesHowManyRunsAPointKeeps) {
   const double nan = std::nan("");
-  // Values 1.00, 1.02, 1.01: se = 0.00577; with 1.30 fourth the prefix of 4 has se 0.0718.
-  std::vector<TargetRun> runs{{true, 1.00}, {true, 1.02}, {true, 1.01}, {true, 1.30}};
-  EXPECT_EQ(target_cut(runs, 0.01), 3);
-  EXPECT_EQ(target_cut(runs, 0.001), -1);
+  ASSERT_EQ(kTargetPilotRuns, 8u);
+  // 1.0 and 1.1 in turn: the pilot's sd is sqrt(0.02 / 7) = 0.05345.
+  std::vector<TargetRun> runs;
+  for (int k = 0; k < 20; ++k) runs.push_back({true, k % 2 == 0 ? 1.0 : 1.1});
+  EXPECT_EQ(target_cut(runs, 0.02), 8);    // (0.05345 / 0.02)^2 = 7.1: the pilot suffices
+  EXPECT_EQ(target_cut(runs, 0.015), 13);  // 12.7 -> 13 values
+  EXPECT_EQ(target_cut(runs, 0.01), -1);   // 28.6 -> 29 values, more than the 20 there are
+  // Values after the pilot do not move the count: a wild 13th keeps the cut.
+  runs[12].value = 50.0;
+  EXPECT_EQ(target_cut(runs, 0.015), 13);
   // An earlier run still running holds the decision back, whatever the later ones say.
-  runs[1].finished = false;
-  EXPECT_EQ(target_cut(runs, 0.01), -1);
-  runs[1].finished = true;
+  runs[10].finished = false;
+  EXPECT_EQ(target_cut(runs, 0.015), -1);
+  runs[10].finished = true;
   // A failed run (NaN) counts as finished but not as a value: the cut moves one run on.
-  runs = {{true, 1.00}, {true, nan}, {true, 1.02}, {true, 1.01}, {false, 0.0}};
-  EXPECT_EQ(target_cut(runs, 0.01), 4);
-  // Fewer than 3 values never stop a point, however close they are.
-  runs = {{true, 1.0}, {true, 1.0}, {true, nan}};
+  runs[3].value = nan;
+  EXPECT_EQ(target_cut(runs, 0.02), 9);
+  // Fewer than 8 values never stop a point, however close they are.
+  runs = {{true, 1.0}, {true, 1.0}, {true, 1.0}, {true, nan}};
   EXPECT_EQ(target_cut(runs, 1.0), -1);
   EXPECT_EQ(target_cut({}, 1.0), -1);
 }

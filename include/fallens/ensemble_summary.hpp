@@ -120,10 +120,17 @@ EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const Point
 double standard_error(std::span<const double> values);
 
 // target_standard_error, decided on a sweep point's runs in seed order, so that where a point
-// stops depends on its runs' results alone and never on which finished first: the smallest k
-// such that the first k runs have all finished and the finite values among them (at least 3)
-// have a standard error <= target. A failed run has a NaN value and counts as finished.
-// Returns k, or -1 while no prefix qualifies.
+// stops depends on its runs' results alone and never on which finished first. Stein's
+// two-stage rule: the first kTargetPilotRuns finite values (the pilot) fix the count
+// n = max(pilot, ceil((s0 / target)^2)) from their sample sd s0, and the point keeps its first
+// n finite values: the smallest k such that the first k runs have all finished and hold n
+// finite values. A failed run has a NaN value and counts as finished. Returns k, or -1 while
+// the pilot or the n values are not all in (and so for a point that never has them: it keeps
+// all its runs). Stopping instead at the first prefix whose own standard error meets the target
+// (the rule before version 0.3) stops most often where the spread happens to be low: simulated
+// with normal values, it reported standard errors low by a third, and one standard error
+// covered the true mean 55 % of the time instead of 68 %.
+inline constexpr size_t kTargetPilotRuns = 8;
 struct TargetRun {
   bool finished = false;
   double value = 0.0;

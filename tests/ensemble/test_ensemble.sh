@@ -129,22 +129,22 @@ mpirun -n 2 "$FALLENS" term.yaml -o term-whole.h5 >/dev/null 2>&1 || fail "unint
 compare term.h5 term-whole.h5 96
 
 echo "== 4b. target_standard_error stops at the same runs whatever the rank count"
-# A target every 3 runs reach: the point keeps its first 3 seeds, the others are skipped or left
-# out, and -n 1 and -n 4 write the same runs.
-cp "$TINY" target.yaml
+# A target the pilot of 8 runs already meets: the point keeps its first 8 seeds of 12, the
+# others are skipped or left out, and -n 1 and -n 4 write the same runs.
+sed 's/^  count: 6$/  count: 12/' "$TINY" > target.yaml
 printf 'target_standard_error: {quantity: gamma, value: 1}\n' >> target.yaml
 mpirun -n 1 "$FALLENS" target.yaml -o t1.h5 >t1.out 2>t1.log || fail "target -n 1 exit $?"
 mpirun -n 4 --oversubscribe "$FALLENS" target.yaml -o t4.h5 >t4.out 2>t4.log || fail "target -n 4 exit $?"
-grep -q "wrote t1.h5 (3 of 6 runs)" t1.out || fail "target -n 1: $(cat t1.out)"
-grep -q "wrote t4.h5 (3 of 6 runs)" t4.out || fail "target -n 4: $(cat t4.out)"
-compare t1.h5 t4.h5 3
-"$PY" -c "import h5py,sys; f=h5py.File('t4.h5','r'); sys.exit(0 if sorted(f['runs']) == ['000000','000001','000002'] and f.attrs['complete'] == 1 else 1)" || fail "target kept other runs than the first three seeds"
+grep -q "wrote t1.h5 (8 of 12 runs)" t1.out || fail "target -n 1: $(cat t1.out)"
+grep -q "wrote t4.h5 (8 of 12 runs)" t4.out || fail "target -n 4: $(cat t4.out)"
+compare t1.h5 t4.h5 8
+"$PY" -c "import h5py,sys; f=h5py.File('t4.h5','r'); sys.exit(0 if sorted(f['runs']) == ['%06d' % i for i in range(8)] and f.attrs['complete'] == 1 else 1)" || fail "target kept other runs than the first eight seeds"
 # Shards each see every other seed: they run all theirs, and the merge applies the target.
 mpirun -n 2 "$FALLENS" target.yaml --shard 0/2 -o ts0.h5 >/dev/null 2>&1 || fail "target shard 0 exit $?"
 mpirun -n 2 "$FALLENS" target.yaml --shard 1/2 -o ts1.h5 >/dev/null 2>&1 || fail "target shard 1 exit $?"
 "$FALLENS" merge tm.h5 ts0.h5 ts1.h5 >tm.out 2>&1 || fail "target merge exit $?"
-grep -q "merged 2 shards into tm.h5 (3 of 6 runs)" tm.out || fail "target merge: $(cat tm.out)"
-compare tm.h5 t1.h5 3
+grep -q "merged 2 shards into tm.h5 (8 of 12 runs)" tm.out || fail "target merge: $(cat tm.out)"
+compare tm.h5 t1.h5 8
 "$PY" -c "import h5py,sys; f=h5py.File('tm.h5','r'); sys.exit(0 if f.attrs['complete'] == 1 else 1)" || fail "merged target file not complete"
 # One shard of two is not the ensemble: the file is written but says so, and the exit is 3.
 set +e
