@@ -42,8 +42,10 @@ h5dump -H n2.h5 >/dev/null || fail "h5dump cannot read n2.h5"
 [ ! -e n2.h5.d ] || fail "checkpoint directory left behind after a complete run"
 
 echo "== 2. SIGKILL, then --resume"
-# A longer ensemble: the tiny one with more seeds and a longer fall, so a kill lands mid-way.
-sed -e 's/^\(\s*count:\s*\)[0-9]\+/\1 24/' -e 's/t_end: 0.01}/t_end: 0.1}/' -e 's/count: 100}/count: 400}/' "$TINY" > longer.yaml
+# A longer ensemble: the tiny one with more seeds, more particles and a longer fall, so a kill
+# lands mid-way (about 1.5 s here; with 400 particles it took 0.3 s and the job could end
+# between the third checkpoint and the kill).
+sed -e 's/^\(\s*count:\s*\)[0-9]\+/\1 24/' -e 's/t_end: 0.01}/t_end: 0.1}/' -e 's/count: 100}/count: 1500}/' "$TINY" > longer.yaml
 grep -q "count: *24" longer.yaml || fail "could not lengthen the tiny ensemble (needs seeds: {count: N})"
 grep -q "t_end: 0.1}" longer.yaml || fail "could not lengthen the tiny ensemble's fall"
 [ "$(plan_runs longer.yaml)" = 24 ] || fail "longer.yaml does not plan 24 runs"
