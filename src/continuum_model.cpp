@@ -132,19 +132,15 @@ ExpFit fit_K_mu_w_across_aspect_ratios(std::span<const double> S0,
   ExpFit fit{nan, nan, n};
   if (n < (weighted ? 1 : 2) || !(sww > 0.0)) return fit;
   fit.K_mu_w = -swy / sww;
-  if (weighted) {
-    // The weights come from a few seeds each, and the points scatter about the line by more
-    // than their errors when the model misses (chi^2 per degree of freedom > 1): the error
-    // grows with that scatter, never shrinks below the weights' own.
-    double chi2 = 0.0;
-    for (const Point& q : pts) chi2 += q.w * (q.y + q.s * fit.K_mu_w) * (q.y + q.s * fit.K_mu_w);
-    const double scale = n > 1 ? std::max(1.0, chi2 / (n - 1)) : 1.0;
-    fit.K_mu_w_stderr = std::sqrt(scale / sww);
-  } else {
-    double rss = 0.0;
-    for (const Point& q : pts) rss += (q.y + q.s * fit.K_mu_w) * (q.y + q.s * fit.K_mu_w);
-    fit.K_mu_w_stderr = std::sqrt(rss / (n - 1) / sww);
-  }
+  // sum w r^2: the residual sum of squares when the weights are equal (w = 1).
+  double chi2 = 0.0;
+  for (const Point& q : pts) chi2 += q.w * (q.y + q.s * fit.K_mu_w) * (q.y + q.s * fit.K_mu_w);
+  // Equal weights: the error comes from the scatter alone. Weighted: the weights come from a
+  // few seeds each, and the points scatter about the line by more than their errors when the
+  // model misses (chi^2 per degree of freedom > 1): the error grows with that scatter, never
+  // shrinks below the weights' own.
+  const double scale = !weighted ? chi2 / (n - 1) : n > 1 ? std::max(1.0, chi2 / (n - 1)) : 1.0;
+  fit.K_mu_w_stderr = std::sqrt(scale / sww);
   return fit;
 }
 

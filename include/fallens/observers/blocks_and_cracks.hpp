@@ -94,7 +94,6 @@ class BlockFinder {
     }
     return blocks_;
   }
-  [[nodiscard]] const CrackSpec& rule() const { return rule_; }
 
  private:
   CrackSpec rule_;
