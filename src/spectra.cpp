@@ -184,15 +184,19 @@ MeanSpectrum mean_spectrum(std::span<const Spectrum> spectra) {
   m.count = static_cast<int>(spectra.size());
   m.frequency = axis;
   m.mean.assign(bins, 0.0);
-  m.stderr_.assign(bins, 0.0);
   for (const Spectrum& s : spectra)
     for (std::size_t k = 0; k < bins; ++k) m.mean[k] += s.power[k] / m.count;
-  if (m.count > 1) {
-    for (const Spectrum& s : spectra)
-      for (std::size_t k = 0; k < bins; ++k)
-        m.stderr_[k] += (s.power[k] - m.mean[k]) * (s.power[k] - m.mean[k]);
-    for (double& e : m.stderr_) e = std::sqrt(e / (m.count - 1) / m.count);
+  // One spectrum has no spread to estimate the error from: NaN, as standard_error() gives for
+  // one value; 0 would claim the mean is exact.
+  if (m.count < 2) {
+    m.stderr_.assign(bins, std::numeric_limits<double>::quiet_NaN());
+    return m;
   }
+  m.stderr_.assign(bins, 0.0);
+  for (const Spectrum& s : spectra)
+    for (std::size_t k = 0; k < bins; ++k)
+      m.stderr_[k] += (s.power[k] - m.mean[k]) * (s.power[k] - m.mean[k]);
+  for (double& e : m.stderr_) e = std::sqrt(e / (m.count - 1) / m.count);
   return m;
 }
 

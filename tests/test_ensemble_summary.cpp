@@ -299,6 +299,19 @@ TEST(Summarize, SinusoidalPressurePeaksAtItsFrequencyAndRunsAverage) {
   EXPECT_DOUBLE_EQ(p.psd_fit_f_max, 0.25 * 500.0);
 }
 
+// A single run's spectrum is the mean, and its error is unknown (NaN), not 0.
+TEST(Summarize, OneRunsSpectrumHasNoStandardError) {
+  std::vector<RunResult> runs{fall_run(0.8, 2.0)};
+  runs[0].pressure.series_dt = 1e-3;
+  runs[0].pressure.total_series = sinusoid(1024, 1e-3, 2.0, 125.0);
+  const PointSummary p = summarize(records(runs), one_point).points[0];
+  EXPECT_EQ(p.psd_runs, 1);
+  EXPECT_EQ(p.psd_mean, WelchEstimator(256, 1e-3).estimate(runs[0].pressure.total_series).power);
+  ASSERT_EQ(p.psd_stderr.size(), 129u);
+  EXPECT_TRUE(std::all_of(p.psd_stderr.begin(), p.psd_stderr.end(),
+                          [](double e) { return std::isnan(e); }));
+}
+
 TEST(Summarize, BrownNoiseGivesSlopeNearTwo) {
   // A random walk has P ~ f^-2; the fitted band stays clear of the lowest bins, where removing
   // the segment mean and the Hann window bend the spectrum.
@@ -469,6 +482,8 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
     }
   }
   storage.assign(1, fall_run(std::exp(-0.12 * 5.0), 5.0));
+  storage[0].pressure.series_dt = 1e-3;  // one spectrum: NaN psd_stderr
+  storage[0].pressure.total_series = sinusoid(512, 1e-3, 1.0, 90.0);
   a.records.push_back({int64_t(a.results.size()), 7, &storage[0]});  // one run: NaN stderr
   a.points.push_back({7, "a point with a long label that the terminal table will shorten"});
   a.points.push_back({12345, "empty"});  // five digits, no runs
@@ -481,6 +496,10 @@ TEST_F(SummaryFile, WriteReadRoundTrip) {
   const EnsembleSummary s = rich_summary(storage, a);
   ASSERT_EQ(s.points.size(), 5u);
   ASSERT_GT(s.points[0].psd_runs, 0);
+  // The NaN errors of a single run's spectrum go through HDF5 as NaN (same() below).
+  ASSERT_EQ(s.points[3].psd_runs, 1);
+  ASSERT_FALSE(s.points[3].psd_stderr.empty());
+  ASSERT_TRUE(std::isnan(s.points[3].psd_stderr[1]));
   {
     h5::File f = h5::File::create(path("s.h5"));
     h5::Group g = f.root().create_group("summary");

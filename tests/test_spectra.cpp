@@ -217,7 +217,10 @@ TEST(MeanSpectrum, MeanAndStandardErrorPerBin) {
   const MeanSpectrum one = mean_spectrum(std::span(two).first(1));
   EXPECT_EQ(one.count, 1);
   EXPECT_EQ(one.mean, two[0].power);
-  EXPECT_EQ(one.stderr_, std::vector<double>(4, 0.0));
+  // One spectrum says nothing about the spread: NaN in every bin, as standard_error() of one
+  // value, not 0.
+  ASSERT_EQ(one.stderr_.size(), 4u);
+  for (double e : one.stderr_) EXPECT_TRUE(std::isnan(e)) << e;
   EXPECT_EQ(mean_spectrum({}).count, 0);
 }
 

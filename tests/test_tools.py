@@ -6,7 +6,7 @@ Each user error (a missing file, a directory, a file that is not HDF5, a fallens
 other kind, a plain HDF5 file, an unwritable output, a missing python module) must give exit
 status 2, exactly one line on stderr naming the file and the reason, no traceback, and leave no
 output file behind; a failed run, an empty ensemble and an ensemble whose runs all failed must
-say so when the figures are skipped. MAKE_SAMPLE_RUN_FILE (tests/make_sample_run_file.cpp)
+say so when the figures are skipped; a point with a single run (NaN standard errors) is drawn. MAKE_SAMPLE_RUN_FILE (tests/make_sample_run_file.cpp)
 writes the run files; the ensemble files are small synthetic ones with the groups the tools look
 at. Exit status 77 (ctest: skipped) if h5py, numpy or matplotlib is missing.
 """
@@ -52,6 +52,38 @@ def write_ensemble(path, runs, failed):
         s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = runs, failed, 0
 
 
+def write_summary_points(path):
+    """An ensemble file whose /summary has two points as fallens writes them: point 0 with three
+    runs, point 1 with a single run, whose standard errors (gamma_stderr, psd_stderr) are NaN and
+    whose error history is empty (it starts at the second run)."""
+    nan = float("nan")
+    f_axis = np.arange(9) * 10.0
+    with h5py.File(path, "w") as f:
+        f.attrs["creator"] = "fallens"
+        g = f.create_group("runs")
+        for i in range(4):
+            r = g.create_group(f"{i:06d}")
+            r.attrs["status"], r.attrs["point"] = "ok", int(i == 3)
+        s = f.create_group("summary")
+        s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = 4, 0, 2
+        s.attrs["aspect_fit_valid"] = 1
+        s.attrs["aspect_fit_K_mu_w"], s.attrs["aspect_fit_K_mu_w_stderr"] = 0.12, 0.01
+        for point, runs, se, history in ((0, 3, 0.002, [0.003, 0.002]), (1, 1, nan, [])):
+            p = s.create_group(f"points/{point:04d}")
+            p.attrs.update(point=point, label=f"S0={1 + point}", runs=runs, ok_runs=runs,
+                           psd_runs=runs, psd_alpha_valid=0, gamma_mean=0.9 - 0.1 * point,
+                           gamma_stderr=se, S0_mean=1.0 + point,
+                           fraction_stable_below_half=1.0)
+            p["histogram_edges"] = np.linspace(0.0, 1.0, 3)
+            for kind in ("first", "stable", "lasting"):
+                p[f"{kind}_crack_counts"] = np.array([1, 0], np.int64)
+                p[f"{kind}_crack_density"] = np.array([2.0, 0.0])
+            p["psd_frequency"], p["psd_mean"] = f_axis, 1.0 / (1.0 + f_axis)
+            p["psd_stderr"] = 0.1 / (1.0 + f_axis) if runs > 1 else np.full(9, nan)
+            p["gamma_stderr_history"] = np.array(history, float)
+            p["cumulative_cpu_seconds"] = np.array([2.0, 3.0][:len(history)])
+
+
 class Tools(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -68,6 +100,8 @@ class Tools(unittest.TestCase):
         write_ensemble(cls.empty, 0, 0)
         cls.all_failed = os.path.join(d, "all-failed.h5")
         write_ensemble(cls.all_failed, 2, 2)
+        cls.single_run_point = os.path.join(d, "single-run-point.h5")
+        write_summary_points(cls.single_run_point)
         cls.text = os.path.join(d, "text.h5")
         with open(cls.text, "w") as f:
             f.write("hello\n")
@@ -183,6 +217,26 @@ class Tools(unittest.TestCase):
             r = tool("plot_ensemble.py", path, "-o", os.path.join(self.d, "ens-figures"))
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertEqual(r.stdout, "".join(f"skipped {n}: {why}\n" for n in FIGURES))
+
+    def test_plot_ensemble_single_run_point(self):
+        # A point with one run has NaN standard errors and no error history: every figure is
+        # drawn, without a warning, and the spectrum of that point has no error band.
+        out = os.path.join(self.d, "single-run-figures")
+        r = tool("plot_ensemble.py", self.single_run_point, "-o", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stderr, "")
+        self.assertEqual(r.stdout, "".join(os.path.join(out, n) + "\n" for n in FIGURES))
+        sys.path.insert(0, TOOLS)
+        try:
+            import plot_ensemble
+        finally:
+            sys.path.remove(TOOLS)
+        _, points = plot_ensemble.read_summary(self.single_run_point)
+        fig = plot_ensemble.fig_psd(points)
+        ax = fig.axes[0]
+        self.assertEqual([t.get_text() for t in ax.get_legend().get_texts()],
+                         ["S0=1 (3 runs)", "S0=2 (1 run), no error band"])
+        self.assertEqual(len(ax.collections), 1)    # the band of the 3-run point only
 
     def test_plot_ensemble_unwritable_outdir(self):
         self.assertError(tool("plot_ensemble.py", self.empty, "-o", self.text),

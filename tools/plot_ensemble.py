@@ -9,7 +9,8 @@ data:
                               and of every lasting one (open >= 0.4 sqrt(d/g)), as densities,
                               one panel per point; h0/2 marked (paper III B)
   ensemble_psd.png            ensemble-mean Welch spectrum of the total wall pressure with its
-                              standard-error band and the fitted power law f^-alpha (log-log)
+                              standard-error band (none for a point with one spectrum, whose
+                              error is NaN) and the fitted power law f^-alpha (log-log)
   ensemble_gamma0_vs_S0.png   Gamma0 against the aspect ratio S0 per point, with the continuum
                               curve exp(-S0 K mu_w) of the aspect-ratio fit (paper Eq. 7)
   ensemble_error_vs_cpu.png   standard error of Gamma against the CPU seconds spent, per point,
@@ -118,13 +119,20 @@ def fig_psd(points):
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for p in points:
         f, mean, err = p["psd_frequency"][1:], p["psd_mean"][1:], p["psd_stderr"][1:]  # no f = 0
-        label = f"{name_of(p)} ({p['psd_runs']} runs)"
+        runs = p["psd_runs"]
+        label = f"{name_of(p)} ({runs} run{'s' if runs != 1 else ''})"
+        # One run's spectrum has no standard error (psd_stderr is NaN): no band, and the legend
+        # says so rather than leaving a missing band to read as a tiny error.
+        band = np.isfinite(err).any()
+        if not band:
+            label += ", no error band"
         if p["psd_alpha_valid"]:
             label += f", alpha = {p['psd_alpha']:.2f} +- {p['psd_alpha_stderr']:.2f}"
         line, = ax.loglog(f, mean, lw=1.2, label=label)
-        # The band's lower edge is clipped: a log axis cannot show mean - err <= 0.
-        ax.fill_between(f, np.maximum(mean - err, mean * 1e-3), mean + err,
-                        color=line.get_color(), alpha=0.25, lw=0)
+        if band:
+            # The band's lower edge is clipped: a log axis cannot show mean - err <= 0.
+            ax.fill_between(f, np.maximum(mean - err, mean * 1e-3), mean + err,
+                            color=line.get_color(), alpha=0.25, lw=0)
         if p["psd_alpha_valid"]:
             alpha = p["psd_alpha"]
             band = (f >= p["psd_fit_f_min"]) & (f <= p["psd_fit_f_max"]) & (mean > 0)

@@ -76,7 +76,7 @@ struct PointSummary {
 
   // Welch PSD of pressure.total_series, (N/m)^2/Hz, of every ok run with at least welch_segment
   // samples (psd_runs of them), averaged bin by bin; psd_stderr is the standard error of that
-  // mean (0 for a single run). All empty when psd_runs = 0. psd_alpha is the slope of the mean
+  // mean (NaN for a single run, as standard_error()). All empty when psd_runs = 0. psd_alpha is the slope of the mean
   // spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max] (Hz, from the options);
   // NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
   std::vector<double> psd_frequency, psd_mean, psd_stderr;

@@ -66,8 +66,8 @@ struct SlopeFit {
 };
 SlopeFit fit_power_law_slope(const Spectrum& spectrum, double f_min, double f_max);
 
-// Per-bin mean of several spectra and its standard error, sample sd / sqrt(count) (0 for a
-// single spectrum).
+// Per-bin mean of several spectra and its standard error, sample sd / sqrt(count) (NaN for a
+// single spectrum, which has no spread to estimate it from).
 struct MeanSpectrum {
   std::vector<double> frequency;
   std::vector<double> mean;
