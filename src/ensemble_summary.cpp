@@ -105,13 +105,19 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
     for (const Crack& c : r.cracks) {
       ++s.cracks_total;
       if (!first || c.t_open < first->t_open) first = &c;
+      // A crack without a height is neither below nor above h0/2: it is counted apart, so that
+      // it sits in no fraction's denominator while it cannot be in the numerator.
+      const bool has_height = !std::isnan(c.relative_height);
+      s.cracks_without_height += !has_height;
       if (c.stable) {
         ++s.stable_cracks;
+        s.stable_without_height += !has_height;
         stable_heights.push_back(c.relative_height);
         if (c.relative_height < 0.5) ++s.stable_below_half;
       }
       if (c.lasting) {
         ++s.lasting_cracks;
+        s.lasting_without_height += !has_height;
         lasting_heights.push_back(c.relative_height);
         if (c.relative_height < 0.5) ++s.lasting_below_half;
       }
@@ -142,8 +148,9 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
   s.K_mu_w_stderr = standard_error(fall.K_mu_w);
   s.S0_mean = mean_or_nan(fall.S0);
   S0_sd = fall.S0.size() < 2 ? 0.0 : sample_sd(fall.S0);
+  const int64_t stable_with_height = s.stable_cracks - s.stable_without_height;
   s.fraction_stable_below_half =
-      s.stable_cracks > 0 ? double(s.stable_below_half) / double(s.stable_cracks) : nan;
+      stable_with_height > 0 ? double(s.stable_below_half) / double(stable_with_height) : nan;
 
   const int bins = o.histogram_bins;
   s.histogram_edges.resize(size_t(bins) + 1);

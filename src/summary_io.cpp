@@ -64,6 +64,9 @@ void write_point(h5::Group& g, const PointSummary& p) {
   g.set_attr("fraction_stable_below_half", p.fraction_stable_below_half);
   g.set_attr("lasting_cracks", p.lasting_cracks);
   g.set_attr("lasting_below_half", p.lasting_below_half);
+  g.set_attr("cracks_without_height", p.cracks_without_height);
+  g.set_attr("stable_without_height", p.stable_without_height);
+  g.set_attr("lasting_without_height", p.lasting_without_height);
   g.set_attr("psd_runs", p.psd_runs);
   g.set_attr("psd_alpha", p.psd_alpha);
   g.set_attr("psd_alpha_stderr", p.psd_alpha_stderr);
@@ -102,6 +105,9 @@ PointSummary read_point(const h5::Group& g) {
   p.fraction_stable_below_half = g.attr_double("fraction_stable_below_half");
   p.lasting_cracks = g.attr_int("lasting_cracks");
   p.lasting_below_half = g.attr_int("lasting_below_half");
+  p.cracks_without_height = g.attr_int("cracks_without_height");
+  p.stable_without_height = g.attr_int("stable_without_height");
+  p.lasting_without_height = g.attr_int("lasting_without_height");
   p.psd_runs = g.attr_int("psd_runs");
   p.psd_alpha = g.attr_double("psd_alpha");
   p.psd_alpha_stderr = g.attr_double("psd_alpha_stderr");
@@ -133,6 +139,13 @@ std::string value_with_error(double v, double err, int digits = 4) {
   else
     std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
+}
+
+// A point's label (its id if it has none) within `width` columns, cut with "..." if longer.
+std::string shown_label(const PointSummary& p, size_t width) {
+  std::string label = p.label.empty() ? std::to_string(p.point) : p.label;
+  if (label.size() > width) label = label.substr(0, width - 3) + "...";
+  return label;
 }
 
 }  // namespace
@@ -201,12 +214,13 @@ std::string format_summary(const EnsembleSummary& s) {
                 "ok/runs", "Gamma", "K mu_w", "stable<h0/2", "alpha");
   out += line;
   for (const PointSummary& p : s.points) {
-    std::string label = p.label.empty() ? std::to_string(p.point) : p.label;
-    if (label.size() > label_width) label = label.substr(0, label_width - 3) + "...";
+    const std::string label = shown_label(p, label_width);
     const std::string runs = std::to_string(p.ok_runs) + "/" + std::to_string(p.runs);
-    const std::string stable = p.stable_cracks > 0 ? std::to_string(p.stable_below_half) + "/" +
-                                                         std::to_string(p.stable_cracks)
-                                                   : std::string("--");
+    // Out of the stable cracks with a height: those without one are listed below the table.
+    const int64_t placed = p.stable_cracks - p.stable_without_height;
+    const std::string stable = placed > 0 ? std::to_string(p.stable_below_half) + "/" +
+                                                std::to_string(placed)
+                                          : std::string("--");
     const std::string alpha = p.psd_alpha_valid
                                   ? value_with_error(p.psd_alpha, p.psd_alpha_stderr, 2)
                                   : std::string("--");
@@ -214,6 +228,15 @@ std::string format_summary(const EnsembleSummary& s) {
         line, sizeof line, "%-*s %7s  %-16s  %-16s  %-11s  %s\n", int(label_width), label.c_str(),
         runs.c_str(), value_with_error(p.gamma_mean, p.gamma_stderr).c_str(),
         value_with_error(p.K_mu_w_mean, p.K_mu_w_stderr).c_str(), stable.c_str(), alpha.c_str());
+    out += line;
+  }
+  for (const PointSummary& p : s.points) {
+    if (p.cracks_without_height == 0) continue;
+    std::snprintf(line, sizeof line,
+                  "  %s: cracks without a height %" PRId64 " (stable %" PRId64 ", lasting %" PRId64
+                  ") left out\n",
+                  shown_label(p, label_width).c_str(), p.cracks_without_height,
+                  p.stable_without_height, p.lasting_without_height);
     out += line;
   }
   if (s.aspect_fit_valid)
@@ -232,21 +255,24 @@ std::string format_summary(const EnsembleSummary& s) {
     const auto& se = p.gamma_stderr_history;
     if (se.empty()) continue;
     std::snprintf(line, sizeof line, "  se(Gamma) %-*s %.2g after %.3g CPU s -> %.2g after %.3g CPU s\n",
-                  int(label_width), (p.label.empty() ? std::to_string(p.point) : p.label).substr(0, label_width).c_str(),
+                  int(label_width), shown_label(p, label_width).c_str(),
                   se.front(), p.cumulative_cpu_seconds.front(), se.back(), p.cumulative_cpu_seconds.back());
     out += line;
   }
   // Lasting cracks (open >= 0.4 sqrt(d/g)) over all points: the cracks a camera would see.
-  int64_t cracks = 0, lasting = 0, lasting_low = 0;
+  int64_t cracks = 0, lasting = 0, lasting_low = 0, lasting_unplaced = 0;
   for (const PointSummary& p : s.points) {
     cracks += p.cracks_total;
     lasting += p.lasting_cracks;
     lasting_low += p.lasting_below_half;
+    lasting_unplaced += p.lasting_without_height;
   }
+  std::string unplaced;
+  if (lasting_unplaced > 0) unplaced = ", " + std::to_string(lasting_unplaced) + " without a height";
   std::snprintf(line, sizeof line,
                 "runs: %" PRId64 " (%" PRId64 " failed), CPU %.1f s; cracks %" PRId64 ", lasting %" PRId64
-                " (%" PRId64 " below h0/2)\n",
-                s.runs, s.failed_runs, s.cpu_seconds, cracks, lasting, lasting_low);
+                " (%" PRId64 " below h0/2%s)\n",
+                s.runs, s.failed_runs, s.cpu_seconds, cracks, lasting, lasting_low, unplaced.c_str());
   out += line;
   return out;
 }

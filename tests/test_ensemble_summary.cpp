@@ -96,6 +96,9 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
     EXPECT_EQ(p.stable_below_half, q.stable_below_half);
     EXPECT_EQ(p.lasting_cracks, q.lasting_cracks);
     EXPECT_EQ(p.lasting_below_half, q.lasting_below_half);
+    EXPECT_EQ(p.cracks_without_height, q.cracks_without_height);
+    EXPECT_EQ(p.stable_without_height, q.stable_without_height);
+    EXPECT_EQ(p.lasting_without_height, q.lasting_without_height);
     EXPECT_EQ(p.lasting_crack_counts, q.lasting_crack_counts);
     EXPECT_EQ(p.psd_runs, q.psd_runs);
     EXPECT_EQ(p.psd_alpha_valid, q.psd_alpha_valid);
@@ -268,6 +271,47 @@ TEST(Summarize, FractionOfStableCracksBelowHalfHeight) {
   EXPECT_EQ(p.stable_cracks, 4);
   EXPECT_EQ(p.stable_below_half, 2);
   EXPECT_DOUBLE_EQ(p.fraction_stable_below_half, 0.5);
+}
+
+// A crack without a height (NaN) is neither below nor above h0/2: it is counted apart and is
+// in no fraction's denominator and no histogram.
+TEST(Summarize, CracksWithoutAHeightAreInNoFractionOrHistogram) {
+  const double nan = std::nan("");
+  std::vector<RunResult> runs(2, fall_run(0.8, 2.0));
+  runs[0].cracks = {crack(0.1, true, 0.02), crack(nan, true, 0.03), crack(0.7, true, 0.04)};
+  runs[1].cracks = {crack(nan, false, 0.01), crack(0.3, true, 0.02), crack(0.6, false, 0.03)};
+  runs[0].cracks[1].lasting = runs[1].cracks[1].lasting = runs[1].cracks[2].lasting = true;
+  SummaryOptions o;
+  o.histogram_bins = 5;
+  const EnsembleSummary e = summarize(records(runs), one_point, o);
+  const PointSummary& p = e.points[0];
+  EXPECT_EQ(p.cracks_total, 6);
+  EXPECT_EQ(p.cracks_without_height, 2);
+  EXPECT_EQ(p.stable_cracks, 4);
+  EXPECT_EQ(p.stable_without_height, 1);
+  EXPECT_EQ(p.stable_below_half, 2);                      // 0.1 and 0.3
+  EXPECT_DOUBLE_EQ(p.fraction_stable_below_half, 2.0 / 3.0);  // of the 3 with a height
+  EXPECT_EQ(p.lasting_cracks, 3);
+  EXPECT_EQ(p.lasting_without_height, 1);
+  EXPECT_EQ(p.lasting_below_half, 1);
+  EXPECT_EQ(p.stable_crack_counts, (std::vector<int64_t>{1, 1, 0, 1, 0}));
+  EXPECT_NEAR(p.stable_crack_density[0], 1.0 / (3 * 0.2), 1e-12);
+  EXPECT_EQ(p.lasting_crack_counts, (std::vector<int64_t>{0, 1, 0, 1, 0}));
+  EXPECT_EQ(p.first_crack_counts, (std::vector<int64_t>{1, 0, 0, 0, 0}));  // run 1's has none
+  EXPECT_NEAR(p.first_crack_density[0], 1.0 / 0.2, 1e-12);
+
+  const std::string text = format_summary(e);
+  EXPECT_NE(text.find(" 2/3 "), std::string::npos) << text;
+  EXPECT_NE(text.find("\n  geometry.layers=80: cracks without a height 2 (stable 1, lasting 1) "
+                      "left out\n"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("; cracks 6, lasting 3 (1 below h0/2, 1 without a height)\n"),
+            std::string::npos) << text;
+
+  // No stable crack with a height: the fraction is undefined, not 0.
+  runs[0].cracks = {crack(nan, true)};
+  runs[1].cracks.clear();
+  EXPECT_TRUE(std::isnan(summarize(records(runs), one_point).points[0].fraction_stable_below_half));
 }
 
 TEST(Summarize, SinusoidalPressurePeaksAtItsFrequencyAndRunsAverage) {
@@ -484,6 +528,7 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
   storage.assign(1, fall_run(std::exp(-0.12 * 5.0), 5.0));
   storage[0].pressure.series_dt = 1e-3;  // one spectrum: NaN psd_stderr
   storage[0].pressure.total_series = sinusoid(512, 1e-3, 1.0, 90.0);
+  storage[0].cracks = {crack(std::nan(""), true)};  // a crack without a height
   a.records.push_back({int64_t(a.results.size()), 7, &storage[0]});  // one run: NaN stderr
   a.points.push_back({7, "a point with a long label that the terminal table will shorten"});
   a.points.push_back({12345, "empty"});  // five digits, no runs
@@ -556,8 +601,12 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
     return !p.gamma_stderr_history.empty();
   });
   EXPECT_GT(with_history, 0);
-  // header, points, fit, one error-against-CPU-time line per point with a history, totals
-  EXPECT_EQ(lines, 1 + 5 + 1 + with_history + 1);
+  // header, points, one line for the point with a crack without a height, fit, one
+  // error-against-CPU-time line per point with a history, totals
+  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + with_history + 1);
+  EXPECT_NE(text.find("\n  a point with a long label...: cracks without a height 1 (stable 1, "
+                      "lasting 0) left out\n"),
+            std::string::npos) << text;
   char error_line[64];
   std::snprintf(error_line, sizeof error_line, "-> %.2g after", s.points[0].gamma_stderr_history.back());
   EXPECT_NE(text.find(error_line), std::string::npos);
@@ -569,7 +618,7 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   EXPECT_NE(text.find(gamma), std::string::npos);
   EXPECT_NE(text.find("a point with a long label..."), std::string::npos);
   EXPECT_NE(text.find("K mu_w = 0.1200"), std::string::npos);
-  EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 9, lasting 5 (3 below h0/2)\n"),
+  EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 10, lasting 5 (3 below h0/2)\n"),
             std::string::npos) << text;
   size_t start = 0, widest = 0;
   for (size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)

@@ -84,6 +84,25 @@ def write_summary_points(path):
             p["cumulative_cpu_seconds"] = np.array([2.0, 3.0][:len(history)])
 
 
+def write_cracks(path, runs):
+    """An ensemble file whose ok runs hold the given cracks, each a tuple (t_open,
+    relative_height, mass_below, stable, t_close, lasting), with a two-sample width series."""
+    with h5py.File(path, "w") as f:
+        for i, cs in enumerate(runs):
+            r = f.create_group(f"runs/{i:06d}")
+            r.attrs["status"], r.attrs["point"] = "ok", 0
+            r["scene"] = "diameter: 1.5e-3\n"
+            g = r.create_group("cracks")
+            for k, name in enumerate(("t_open", "relative_height", "mass_below")):
+                g[name] = np.array([c[k] for c in cs], float)
+            g["t_close"] = np.array([c[4] for c in cs], float)
+            for k, name in ((3, "stable"), (5, "lasting")):
+                g[name] = np.array([c[k] for c in cs], np.int64)
+            g["predicted_stable"] = np.array([c[2] < 0.5 for c in cs], np.int64)
+            g["series_start"] = np.arange(0, 2 * len(cs) + 1, 2, dtype=np.int64)
+            g["series_width"] = np.full(2 * len(cs), 1e-4)
+
+
 class Tools(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -324,6 +343,35 @@ class Tools(unittest.TestCase):
                     dst.write(src.read())
             self.assertError(tool("validation_report.py", d),
                              "validation_report.py: " + why.format(os.path.join(d, names[0])))
+
+    def test_validation_report_fractions_leave_out_cracks_without_a_height(self):
+        # A crack with a NaN relative height is neither below nor above h0/2: it is counted as
+        # without_height and sits in no denominator. Run 0's first crack is such a one.
+        nan = float("nan")
+        path = os.path.join(self.d, "nan-heights.h5")
+        write_cracks(path, [[(0.01, nan, nan, 1, -1.0, 1), (0.02, 0.3, 0.25, 1, 0.03, 1),
+                             (0.03, 0.7, 0.7, 0, 0.035, 0)],
+                            [(0.01, 0.2, 0.2, 1, 0.02, 1), (0.02, 0.8, 0.8, 1, -1.0, 1)]])
+        sys.path.insert(0, TOOLS)
+        try:
+            import validation_report as vr
+        finally:
+            sys.path.remove(TOOLS)
+        with h5py.File(path, "r") as f:
+            c = vr.claim_cracks(f)
+            lasting = vr.lasting_cracks(list(vr.runs(f)))
+        self.assertEqual((c["cracks"], c["without_height"], c["runs_with_crack"]), (5, 1, 2))
+        self.assertEqual((c["first_below_half"], c["first_below_half_count"]), (1.0, 1))  # 1 of 1
+        self.assertEqual(c["first_below_half_z"], 1.0)          # (1 - 1/2) / sqrt(1/4)
+        self.assertEqual(c["stable"], 4)
+        self.assertEqual(c["stable_below_half"], 2 / 3)         # 0.3, 0.2 of 0.3, 0.2, 0.8
+        self.assertEqual(c["below_half"], 2)
+        self.assertAlmostEqual(c["median_height"], 0.5, places=15)       # of 0.2, 0.3, 0.7, 0.8
+        self.assertAlmostEqual(c["median_mass_below"], 0.475, places=15)  # of 0.2, 0.25, 0.7, 0.8
+        self.assertEqual((lasting["lasting"], lasting["without_height"], lasting["below_half"]),
+                         (4, 1, 2))
+        self.assertAlmostEqual(lasting["below_half_z"], 0.5 / 0.75 ** 0.5, places=15)
+        self.assertEqual(lasting["heights"], [0.2, 0.3, 0.8])
 
     def test_validation_report_without_h5py(self):
         r = tool("validation_report.py", self.d, pythonpath=os.path.join(self.d, "no-h5py"))

@@ -79,6 +79,13 @@ def cracks(g):
                                                c["lasting"][()])]
 
 
+def placed(cs):
+    """The cracks with a relative height. One without (NaN: a file that does not hold it) is
+    neither below nor above h0/2, so it is left out of every fraction and median rather than
+    counted in a denominator it can never be in the numerator of."""
+    return [c for c in cs if math.isfinite(c["h"])]
+
+
 def crack_widths(g):
     """Width series of each crack, in d, sampled at every crack analysis (1 ms)."""
     if "cracks" not in g:
@@ -208,18 +215,23 @@ def claim_cracks(f):
     all_c = [c for g in gs for c in cracks(g)]
     firsts = [c for c in (first_crack(g) for g in gs) if c]
     stable = [c for c in all_c if c["stable"]]
-    order = [(c["t_open"], c["h"]) for c in all_c]
-    below = sum(c["h"] < 0.5 for c in firsts)
-    return dict(runs=len(gs), cracks=len(all_c), runs_with_crack=len(firsts),
-                first_below_half=(below / len(firsts)) if firsts else math.nan,
-                first_below_half_count=below, first_below_half_z=binomial_z(below, len(firsts)),
+    # Fractions and medians over the cracks with a height (placed) only; without_height says
+    # how many were left out (0 in files fallens 0.2 and later write).
+    with_h, firsts_h, stable_h = placed(all_c), placed(firsts), placed(stable)
+    masses = [c["mass"] for c in all_c if math.isfinite(c["mass"])]   # NaN in fallens 0.2 files
+    order = [(c["t_open"], c["h"]) for c in with_h]
+    below = sum(c["h"] < 0.5 for c in firsts_h)
+    return dict(runs=len(gs), cracks=len(all_c), without_height=len(all_c) - len(with_h),
+                runs_with_crack=len(firsts),
+                first_below_half=(below / len(firsts_h)) if firsts_h else math.nan,
+                first_below_half_count=below, first_below_half_z=binomial_z(below, len(firsts_h)),
                 first_height_mean=mean_se([c["h"] for c in firsts]),
                 stable=len(stable),
-                stable_below_half=(sum(c["h"] < 0.5 for c in stable) / len(stable)) if stable else math.nan,
+                stable_below_half=(sum(c["h"] < 0.5 for c in stable_h) / len(stable_h)) if stable_h else math.nan,
                 predicted_stable=sum(c["predicted"] for c in all_c),
-                below_half=sum(c["h"] < 0.5 for c in all_c),
-                median_height=float(np.median([c["h"] for c in all_c])) if all_c else math.nan,
-                median_mass_below=float(np.median([c["mass"] for c in all_c])) if all_c else math.nan,
+                below_half=sum(c["h"] < 0.5 for c in with_h),
+                median_height=float(np.median([c["h"] for c in with_h])) if with_h else math.nan,
+                median_mass_below=float(np.median(masses)) if masses else math.nan,
                 corr_t_open_height=float(np.corrcoef(np.array(order).T)[0, 1]) if len(order) > 2 else math.nan,
                 shape=crack_shape(gs), wide=wide_cracks(gs))
 
@@ -297,10 +309,11 @@ def lasting_cracks(groups):
     """2. Cracks open 0.4 sqrt(d/g) or more (cracks/lasting): how many, and how many below h0/2."""
     all_c = [c for g in groups for c in cracks(g)]
     lasting = [c for c in all_c if c["lasting"]]
-    below = sum(c["h"] < 0.5 for c in lasting)
-    return dict(cracks=len(all_c), lasting=len(lasting), below_half=below,
-                below_half_z=binomial_z(below, len(lasting)) if lasting else math.nan,
-                heights=sorted(round(c["h"], 3) for c in lasting))
+    lasting_h = placed(lasting)   # below_half is out of these; without_height the rest
+    below = sum(c["h"] < 0.5 for c in lasting_h)
+    return dict(cracks=len(all_c), lasting=len(lasting), without_height=len(lasting) - len(lasting_h),
+                below_half=below, below_half_z=binomial_z(below, len(lasting_h)) if lasting_h else math.nan,
+                heights=sorted(round(c["h"], 3) for c in lasting_h))
 
 
 def grown_cracks(files):

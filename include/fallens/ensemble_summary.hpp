@@ -55,21 +55,27 @@ struct PointSummary {
   double S0_mean = 0.0;
 
   // Cracks of ok runs. stable_below_half counts stable cracks with relative_height < 1/2; the
-  // paper predicts all stable cracks there. fraction = stable_below_half / stable_cracks, NaN
-  // when there is no stable crack.
+  // paper predicts all stable cracks there. A crack whose relative_height is NaN (a file that
+  // does not hold it) cannot be placed: it counts in cracks_total and stable_cracks, and in
+  // cracks_without_height and stable_without_height, but in no histogram and no fraction.
+  // fraction = stable_below_half / (stable_cracks - stable_without_height), NaN when no stable
+  // crack has a height.
   int64_t cracks_total = 0, stable_cracks = 0, stable_below_half = 0;
   double fraction_stable_below_half = 0.0;
+  int64_t cracks_without_height = 0, stable_without_height = 0;
   // Lasting cracks (Crack::lasting, open 0.4 sqrt(d/g) or more), and those below h0/2: the
   // cracks a camera would see, not the gaps that rattle open for an analysis or two.
-  int64_t lasting_cracks = 0, lasting_below_half = 0;
+  // lasting_below_half is out of lasting_cracks - lasting_without_height.
+  int64_t lasting_cracks = 0, lasting_below_half = 0, lasting_without_height = 0;
 
   // Histograms of relative_height on histogram_bins equal bins over [0, 1]: bin k holds
   // edges[k] <= x < edges[k+1], the last bin also x = 1. Heights outside [0, 1] (the pile has
   // dilated, or the gap centre sits below the lowest row, by the time a crack is seen) count in
-  // the edge bins so every crack is counted; NaN heights are not counted. "First" is the crack
-  // of each run with the smallest t_open (the first in the list on a tie); "stable" is every
-  // stable crack, "lasting" every lasting crack. density = counts / (total counted * bin
-  // width), so it integrates to 1; all zeros when nothing was counted.
+  // the edge bins so every crack with a height is counted; NaN heights are not counted, in the
+  // counts or in the densities' totals. "First" is the crack of each run with the smallest
+  // t_open (the first in the list on a tie; a run whose first crack has no height adds none);
+  // "stable" is every stable crack, "lasting" every lasting crack. density = counts / (total
+  // counted * bin width), so it integrates to 1; all zeros when nothing was counted.
   std::vector<double> histogram_edges;
   std::vector<int64_t> first_crack_counts, stable_crack_counts, lasting_crack_counts;
   std::vector<double> first_crack_density, stable_crack_density, lasting_crack_density;

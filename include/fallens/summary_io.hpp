@@ -6,12 +6,15 @@
 //                aspect_fit_points (int64)
 //   points/PPPP  one group per point, PPPP = point id with at least 4 digits
 //     attributes  point, runs, ok_runs, failed_runs, cracks_total, stable_cracks,
-//                 stable_below_half, psd_runs, psd_alpha_valid (0/1) (int64); label (string);
+//                 stable_below_half, lasting_cracks, lasting_below_half, cracks_without_height,
+//                 stable_without_height, lasting_without_height, psd_runs, psd_alpha_valid (0/1)
+//                 (int64); label (string);
 //                 gamma_mean, gamma_stderr, K_mu_w_mean, K_mu_w_stderr, S0_mean,
 //                 fraction_stable_below_half, psd_alpha, psd_alpha_stderr, psd_fit_f_min,
 //                 psd_fit_f_max
-//     datasets    histogram_edges [bins+1]; first_crack_counts, stable_crack_counts [bins]
-//                 (int64); first_crack_density, stable_crack_density [bins];
+//     datasets    histogram_edges [bins+1]; first_crack_counts, stable_crack_counts,
+//                 lasting_crack_counts [bins] (int64); first_crack_density,
+//                 stable_crack_density, lasting_crack_density [bins];
 //                 psd_frequency, psd_mean, psd_stderr [bins of the spectrum, 0 if no spectrum];
 //                 cumulative_cpu_seconds, gamma_stderr_history [runs with gamma - 1, or 0]
 //   table        [points x 12] one row per point, columns named by its string attribute
@@ -34,7 +37,8 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s);
 EnsembleSummary read_summary(const h5::Group& summary_group);
 
 // One screen of text: a row per point (label, ok/total runs, Gamma +- err, K mu_w +- err,
-// stable cracks below h0/2, PSD slope alpha), then the aspect-ratio fit and the totals.
+// stable cracks below h0/2 out of those with a height, PSD slope alpha), a line for each point
+// with cracks without a height, then the aspect-ratio fit and the totals.
 std::string format_summary(const EnsembleSummary& s);
 
 }  // namespace fallens
