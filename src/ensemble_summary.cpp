@@ -216,19 +216,32 @@ void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
     }
   }
   e.aspect_fit = {nan, nan, int(S0.size())};
-  e.aspect_fit_valid = false;
+  e.aspect_fit_valid = e.aspect_fit_weighted = false;
+  e.aspect_fit_points_without_error = 0;
   if (S0.size() < 2) return;
   for (size_t i = 0; i < S0.size(); ++i)
     for (size_t j = i + 1; j < S0.size(); ++j)
       if (std::abs(S0[i] - S0[j]) <= sd[i] + sd[j]) return;
 
-  // The fit takes weights from all points or from none.
-  const bool weighted =
-      std::all_of(err.begin(), err.end(), [](double x) { return std::isfinite(x) && x > 0.0; });
-  const ExpFit fit = fit_K_mu_w_across_aspect_ratios(
-      S0, gamma, weighted ? std::span<const double>(err) : std::span<const double>());
+  // Weighted by the points that have an error. A point without one (a single run: NaN) has no
+  // weight a least-squares fit could give it: equal weights for all would give it, and a point
+  // of 16 seeds, the same say, and switch the whole fit to the scatter-based error because of
+  // one run. So it is left out, and counted. With fewer than 2 points that have an error there
+  // is nothing to weight by, and the fit takes every point with equal weights.
+  std::vector<double> wS0, wgamma, werr;
+  for (size_t i = 0; i < S0.size(); ++i)
+    if (std::isfinite(err[i]) && err[i] > 0.0) {
+      wS0.push_back(S0[i]);
+      wgamma.push_back(gamma[i]);
+      werr.push_back(err[i]);
+    }
+  const bool weighted = wS0.size() >= 2;
+  const ExpFit fit = weighted ? fit_K_mu_w_across_aspect_ratios(wS0, wgamma, werr)
+                              : fit_K_mu_w_across_aspect_ratios(S0, gamma, {});
   e.aspect_fit = fit;
   e.aspect_fit_valid = std::isfinite(fit.K_mu_w);
+  e.aspect_fit_weighted = weighted;
+  e.aspect_fit_points_without_error = weighted ? int64_t(S0.size() - wS0.size()) : 0;
 }
 
 }  // namespace

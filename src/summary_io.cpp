@@ -160,6 +160,8 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   g.set_attr("aspect_fit_K_mu_w", s.aspect_fit.K_mu_w);
   g.set_attr("aspect_fit_K_mu_w_stderr", s.aspect_fit.K_mu_w_stderr);
   g.set_attr("aspect_fit_points", s.aspect_fit.points);
+  g.set_attr("aspect_fit_weighted", int64_t{s.aspect_fit_weighted ? 1 : 0});
+  g.set_attr("aspect_fit_points_without_error", s.aspect_fit_points_without_error);
 
   std::vector<double> table;
   table.reserve(s.points.size() * kTableWidth);
@@ -185,6 +187,8 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
   s.aspect_fit.K_mu_w = g.attr_double("aspect_fit_K_mu_w");
   s.aspect_fit.K_mu_w_stderr = g.attr_double("aspect_fit_K_mu_w_stderr");
   s.aspect_fit.points = static_cast<int>(g.attr_int("aspect_fit_points"));
+  s.aspect_fit_weighted = g.attr_int("aspect_fit_weighted") != 0;
+  s.aspect_fit_points_without_error = g.attr_int("aspect_fit_points_without_error");
   // An ensemble without points writes no points/ group: create_group makes it with the first.
   if (g.has("points")) {
     const h5::Group points = g.open_group("points");
@@ -239,17 +243,25 @@ std::string format_summary(const EnsembleSummary& s) {
                   p.stable_without_height, p.lasting_without_height);
     out += line;
   }
-  if (s.aspect_fit_valid)
+  if (s.aspect_fit_valid) {
     std::snprintf(line, sizeof line,
-                  "aspect-ratio fit Gamma0 = exp(-S0 K mu_w): K mu_w = %s over %d points\n",
+                  "aspect-ratio fit Gamma0 = exp(-S0 K mu_w): K mu_w = %s over %d points, %s\n",
                   value_with_error(s.aspect_fit.K_mu_w, s.aspect_fit.K_mu_w_stderr).c_str(),
-                  s.aspect_fit.points);
-  else
+                  s.aspect_fit.points, s.aspect_fit_weighted ? "weighted" : "equal weights");
+    out += line;
+    if (s.aspect_fit_points_without_error > 0) {
+      std::snprintf(line, sizeof line,
+                    "  left out of it: %" PRId64 " points without a standard error of Gamma (e.g. one run)\n",
+                    s.aspect_fit_points_without_error);
+      out += line;
+    }
+  } else {
     std::snprintf(
         line, sizeof line,
         "aspect-ratio fit: none (needs >= 2 points with Gamma and distinct S0; %d usable)\n",
         s.aspect_fit.points);
-  out += line;
+    out += line;
+  }
   // Error against run time: the standard error of Gamma after the first and the last run.
   for (const PointSummary& p : s.points) {
     const auto& se = p.gamma_stderr_history;

@@ -75,6 +75,8 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
   EXPECT_TRUE(same(a.aspect_fit.K_mu_w, b.aspect_fit.K_mu_w));
   EXPECT_TRUE(same(a.aspect_fit.K_mu_w_stderr, b.aspect_fit.K_mu_w_stderr));
   EXPECT_EQ(a.aspect_fit.points, b.aspect_fit.points);
+  EXPECT_EQ(a.aspect_fit_weighted, b.aspect_fit_weighted);
+  EXPECT_EQ(a.aspect_fit_points_without_error, b.aspect_fit_points_without_error);
   ASSERT_EQ(a.points.size(), b.points.size());
   for (size_t i = 0; i < a.points.size(); ++i) {
     const PointSummary &p = a.points[i], &q = b.points[i];
@@ -449,6 +451,62 @@ TEST(Summarize, AspectRatioFitRecoversKMuW) {
     EXPECT_NEAR(p.K_mu_w_mean, 0.12, 2e-4) << p.label;
 }
 
+// A point with a single run has no standard error: it is left out of the weighted fit, which
+// the other points make as if it were not there, instead of turning the fit to equal weights.
+TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {
+  AspectEnsemble a = aspect_ensemble({1.0, 2.0, 3.5});
+  a.results.push_back(fall_run(std::exp(-0.12 * 5.0) * 1.05, 5.0));  // one run, 5 % off the law
+  a.records.clear();  // the vector grew: its records are re-pointed
+  for (size_t i = 0; i < a.results.size(); ++i)
+    a.records.push_back({int64_t(i), int64_t(i / 3), &a.results[i]});
+  a.points.push_back({3, "S0=5, one run"});
+  const EnsembleSummary e = summarize(a.records, a.points);
+  ASSERT_TRUE(e.aspect_fit_valid);
+  EXPECT_TRUE(e.aspect_fit_weighted);
+  EXPECT_EQ(e.aspect_fit.points, 3);
+  EXPECT_EQ(e.aspect_fit_points_without_error, 1);
+  ASSERT_TRUE(std::isnan(e.points[3].gamma_stderr));
+  // By hand, over points 0-2: w = (Gamma / se)^2 (se of ln Gamma), K = -sum w S0 ln Gamma /
+  // sum w S0^2, its error 1/sqrt(sum w S0^2) widened by sqrt(chi^2 / 2) if that exceeds 1.
+  double sww = 0.0, swy = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const PointSummary& p = e.points[size_t(i)];
+    const double w = (p.gamma_mean / p.gamma_stderr) * (p.gamma_mean / p.gamma_stderr);
+    sww += w * p.S0_mean * p.S0_mean;
+    swy += w * p.S0_mean * std::log(p.gamma_mean);
+  }
+  const double k = -swy / sww;
+  double chi2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const PointSummary& p = e.points[size_t(i)];
+    const double w = (p.gamma_mean / p.gamma_stderr) * (p.gamma_mean / p.gamma_stderr);
+    const double r = std::log(p.gamma_mean) + p.S0_mean * k;
+    chi2 += w * r * r;
+  }
+  EXPECT_NEAR(e.aspect_fit.K_mu_w, k, 1e-15);
+  EXPECT_NEAR(e.aspect_fit.K_mu_w_stderr, std::sqrt(std::max(1.0, chi2 / 2) / sww), 1e-15);
+  EXPECT_NEAR(e.aspect_fit.K_mu_w, 0.12, 1e-5);  // the 5 % outlier would pull it to 0.114
+
+  // Only one point with an error: nothing to weight by, every point with equal weights.
+  std::vector<RunResult> single{fall_run(std::exp(-0.12), 1.0), fall_run(std::exp(-0.24) * 1.02, 2.0),
+                                fall_run(std::exp(-0.36) * 1.01, 3.0),
+                                fall_run(std::exp(-0.36) * 0.99, 3.0)};
+  const std::vector<RunRecord> rec{{0, 0, &single[0]}, {1, 1, &single[1]}, {2, 2, &single[2]},
+                                   {3, 2, &single[3]}};
+  const std::vector<PointInfo> pts{{0, "S0=1"}, {1, "S0=2"}, {2, "S0=3"}};
+  const EnsembleSummary u = summarize(rec, pts);
+  ASSERT_TRUE(u.aspect_fit_valid);
+  EXPECT_FALSE(u.aspect_fit_weighted);
+  EXPECT_EQ(u.aspect_fit.points, 3);
+  EXPECT_EQ(u.aspect_fit_points_without_error, 0);
+  // Equal weights: K = -sum S0 ln Gamma / sum S0^2 over the three means (point 1 is 2 % off
+  // the law, so this is not what point 2 alone would give).
+  double sy = 0.0;
+  for (int i = 0; i < 3; ++i) sy += double(i + 1) * std::log(u.points[size_t(i)].gamma_mean);
+  EXPECT_NEAR(u.aspect_fit.K_mu_w, -sy / 14.0, 1e-15);
+  EXPECT_GT(std::abs(u.aspect_fit.K_mu_w - 0.12), 1e-3);
+}
+
 TEST(Summarize, AspectRatioFitNeedsDistinctAspectRatios) {
   const AspectEnsemble one = aspect_ensemble({2.0});
   EXPECT_FALSE(summarize(one.records, one.points).aspect_fit_valid);
@@ -601,9 +659,12 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
     return !p.gamma_stderr_history.empty();
   });
   EXPECT_GT(with_history, 0);
-  // header, points, one line for the point with a crack without a height, fit, one
-  // error-against-CPU-time line per point with a history, totals
-  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + with_history + 1);
+  // header, points, one line for the point with a crack without a height, fit, the point the
+  // weighted fit left out, one error-against-CPU-time line per point with a history, totals
+  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + 1);
+  EXPECT_NE(text.find("K mu_w = 0.1200 +- 0.0000 over 3 points, weighted\n  left out of it: 1 "
+                      "points without a standard error of Gamma (e.g. one run)\n"),
+            std::string::npos) << text;
   EXPECT_NE(text.find("\n  a point with a long label...: cracks without a height 1 (stable 1, "
                       "lasting 0) left out\n"),
             std::string::npos) << text;

@@ -12,7 +12,8 @@ data:
                               standard-error band (none for a point with one spectrum, whose
                               error is NaN) and the fitted power law f^-alpha (log-log)
   ensemble_gamma0_vs_S0.png   Gamma0 against the aspect ratio S0 per point, with the continuum
-                              curve exp(-S0 K mu_w) of the aspect-ratio fit (paper Eq. 7)
+                              curve exp(-S0 K mu_w) of the aspect-ratio fit (paper Eq. 7);
+                              points without a standard error (one run) drawn open
   ensemble_error_vs_cpu.png   standard error of Gamma against the CPU seconds spent, per point,
                               with a 1/sqrt(CPU) guide (log-log)
 Prints the path of each figure written and why any was skipped.
@@ -151,15 +152,25 @@ def fig_gamma0(points, top):
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
     S0 = np.array([p["S0_mean"] for p in points])
     g = np.array([p["gamma_mean"] for p in points])
-    err = np.array([p["gamma_stderr"] if finite(p["gamma_stderr"]) else 0.0 for p in points])
-    ax.errorbar(S0, g, yerr=err, fmt="s", ms=5, capsize=3, label="simulations")
+    err = np.array([p["gamma_stderr"] if finite(p["gamma_stderr"]) else math.nan for p in points])
+    has_err = np.isfinite(err) & (err > 0)
+    if has_err.any():
+        ax.errorbar(S0[has_err], g[has_err], yerr=err[has_err], fmt="s", ms=5, capsize=3,
+                    color="C0", label="simulations")
+    # A point without a standard error (one run) is open: a weighted fit leaves it out.
+    if not has_err.all():
+        weighted = top.get("aspect_fit_valid") and top.get("aspect_fit_weighted")
+        ax.plot(S0[~has_err], g[~has_err], "s", ms=5, mfc="none", color="C0",
+                label="no standard error" + (": left out of the fit" if weighted else ""))
     for s, gg, p in zip(S0, g, points):
         ax.annotate(name_of(p), (s, gg), textcoords="offset points", xytext=(5, 5), fontsize=7)
     if top.get("aspect_fit_valid"):
         k, kerr = top["aspect_fit_K_mu_w"], top["aspect_fit_K_mu_w_stderr"]
         s = np.linspace(0.0, 1.1 * S0.max(), 200)
+        # Files written before aspect_fit_weighted existed do not say: nor does the legend.
+        how = {1: ", weighted", 0: ", equal weights"}.get(top.get("aspect_fit_weighted"), "")
         ax.plot(s, np.exp(-s * k), "k-", lw=1.0,
-                label=f"exp(-S0 K mu_w), K mu_w = {k:.4f} +- {kerr:.4f}")
+                label=f"exp(-S0 K mu_w), K mu_w = {k:.4f} +- {kerr:.4f}{how}")
     ax.set_xlim(left=0.0)
     ax.set_xlabel("aspect ratio S0 = h0 / L")
     ax.set_ylabel("Gamma0 = acceleration / g")

@@ -100,15 +100,21 @@ struct PointSummary {
 
 struct EnsembleSummary {
   std::vector<PointSummary> points;  // ascending point id
-  // K mu_w by fit_K_mu_w_across_aspect_ratios() of (S0_mean, gamma_mean) over the points with
-  // finite gamma_mean > 0 and finite S0_mean, weighted by gamma_stderr when every such point has
-  // one (equal weights otherwise). Valid only with at least 2 such points whose S0 values are
-  // pairwise distinct: two points whose S0 differ by no more than the sum of their run-to-run
-  // standard deviations of S0 are the same aspect ratio varied in something else (friction,
-  // say), and one law through them would mix piles that need not share K mu_w. When invalid,
-  // aspect_fit is {NaN, NaN, number of usable points}.
+  // K mu_w by fit_K_mu_w_across_aspect_ratios() of (S0_mean, gamma_mean) over the usable
+  // points, those with finite gamma_mean > 0 and finite S0_mean. Valid only with at least 2
+  // usable points whose S0 values are pairwise distinct: two points whose S0 differ by no more
+  // than the sum of their run-to-run standard deviations of S0 are the same aspect ratio varied
+  // in something else (friction, say), and one law through them would mix piles that need not
+  // share K mu_w. When at least 2 usable points have a gamma_stderr > 0, the fit is weighted
+  // (aspect_fit_weighted) over those, and the usable points without one (a single run: NaN)
+  // are left out of it and counted in aspect_fit_points_without_error; with fewer, there is
+  // nothing to weight by and the fit takes every usable point with equal weights.
+  // aspect_fit.points is the number of points fitted. When invalid, aspect_fit is
+  // {NaN, NaN, number of usable points}, unweighted.
   ExpFit aspect_fit{};
   bool aspect_fit_valid = false;
+  bool aspect_fit_weighted = false;
+  int64_t aspect_fit_points_without_error = 0;
   int64_t runs = 0, failed_runs = 0;
   double cpu_seconds = 0.0;  // all runs, failed ones included
 };

@@ -3,7 +3,8 @@
 // Layout under the summary group (all numbers float64 unless marked int64; NaN is stored as is):
 //   attributes   runs, failed_runs, point_count (int64); cpu_seconds;
 //                aspect_fit_valid (int64 0/1), aspect_fit_K_mu_w, aspect_fit_K_mu_w_stderr,
-//                aspect_fit_points (int64)
+//                aspect_fit_points, aspect_fit_weighted (0/1), aspect_fit_points_without_error
+//                (int64)
 //   points/PPPP  one group per point, PPPP = point id with at least 4 digits
 //     attributes  point, runs, ok_runs, failed_runs, cracks_total, stable_cracks,
 //                 stable_below_half, lasting_cracks, lasting_below_half, cracks_without_height,
