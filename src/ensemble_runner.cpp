@@ -151,7 +151,8 @@ double target_quantity_of(const RunImage& image, const std::string& quantity) {
   return image.status == "ok" && std::isfinite(v) ? v : std::nan("");
 }
 
-// The status and headline quantities of run `index` in an ensemble, checkpoint or shard file.
+// The status, CPU seconds and headline quantities of run `index` in an ensemble, checkpoint or
+// shard file.
 RunImage headline_of(const std::string& path, int64_t index) {
   std::lock_guard lock(hdf5_mutex());
   h5::File f = h5::File::open_read(path);
@@ -159,6 +160,7 @@ RunImage headline_of(const std::string& path, int64_t index) {
   RunImage image;
   image.index = index;
   image.status = r.status;
+  image.cpu_seconds = r.cpu_seconds;
   image.gamma = r.fall.gamma;
   image.K_mu_w = r.fall.K_mu_w;
   return image;
@@ -198,9 +200,12 @@ PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
 }
 
 // The final file: /runs/NNNNNN copied from the sources (checkpoints or shard files) in index
-// order, the plan, and /summary recomputed from the per-run data. Returns the failed count.
+// order, the plan, and /summary recomputed from the per-run data; left_out_cpu holds the CPU
+// seconds of the runs that target_standard_error left out of the file, which /summary counts
+// in the CPU spent. Returns the failed count.
 int64_t assemble(const std::string& output, const PlanInfo& info,
-                 const std::vector<std::pair<int64_t, std::string>>& sources, bool complete) {
+                 const std::vector<std::pair<int64_t, std::string>>& sources,
+                 const std::vector<double>& left_out_cpu, bool complete) {
   std::lock_guard lock(hdf5_mutex());
   // The file is the runs' files copied whole plus a summary far smaller than them.
   uintmax_t bytes = 0;
@@ -247,7 +252,7 @@ int64_t assemble(const std::string& output, const PlanInfo& info,
   std::vector<PointInfo> points;
   for (size_t p = 0; p < info.point_labels.size(); ++p)
     points.push_back(PointInfo{static_cast<int64_t>(p), info.point_labels[p]});
-  const EnsembleSummary summary = summarize(records, points);
+  const EnsembleSummary summary = summarize(records, points, {}, left_out_cpu);
   h5::Group sg = root.create_group("summary");
   write_summary(sg, summary);
   root.set_attr("failed_runs", failed);
@@ -475,7 +480,6 @@ class Master {
     }
     ++finished_;
     failed_ += image.status != "ok";
-    cpu_ += image.cpu_seconds;
     report(image);
     apply_target(image);
   }
@@ -565,20 +569,21 @@ class Master {
 
   int64_t finish(const PlanInfo& info, const std::vector<int64_t>& wanted, bool all_done) {
     std::vector<std::pair<int64_t, std::string>> sources;
-    int64_t left_out = 0;
+    std::vector<double> left_out_cpu;  // their CPU was spent all the same (by this or an earlier job)
     for (int64_t i : wanted) {
       const fs::path p = checkpoint_path(dir_, i);
       if (!fs::exists(p)) continue;
-      if (beyond_target(i)) ++left_out;
+      if (beyond_target(i)) left_out_cpu.push_back(headline_of(p.string(), i).cpu_seconds);
       else sources.emplace_back(i, p.string());
     }
     std::sort(sources.begin(), sources.end());
+    const auto left_out = static_cast<int64_t>(left_out_cpu.size());
     if (left_out > 0)
       std::fprintf(stderr, "[fallens] %lld runs that ran beyond their point's target are left out, so that the file "
                    "does not depend on which runs finished first\n", (long long)left_out);
     const bool complete = all_done && static_cast<int64_t>(sources.size()) + skipped_ + left_out ==
                                           static_cast<int64_t>(wanted.size());
-    const int64_t failed = assemble(opt_.output, info, sources, complete);
+    const int64_t failed = assemble(opt_.output, info, sources, left_out_cpu, complete);
     if (complete) fs::remove_all(dir_);
     std::cout << "fallens: wrote " << opt_.output << " (" << sources.size() << " of " << wanted.size()
               << " runs" << (complete ? "" : ", incomplete") << ")\n";
@@ -599,7 +604,7 @@ class Master {
   std::map<int64_t, double> headline_;  // each finished run's target quantity, NaN if failed
   std::map<int64_t, int64_t> cut_;      // a stopped point's first run left out
   bool apply_target_ = false;
-  double cpu_ = 0.0, master_busy_ = 0.0;
+  double master_busy_ = 0.0;
   bool serving_ = false;  // runs are being handed out: only MPI_Abort stops the workers now
   bool served_ = false;   // all handed out and the workers released
   std::chrono::steady_clock::time_point start_;
@@ -679,14 +684,20 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
   }
   std::sort(sources.begin(), sources.end());
   bool complete = static_cast<int64_t>(sources.size()) == info.planned_runs;
+  std::vector<double> left_out_cpu;
   if (!info.target_quantity.empty() && !info.point_labels.empty()) {
     // The target as an unsharded run applies it: per point (index = point x seeds + seed), the
-    // first k seeds that reach it are kept, and the file is complete once every point is.
+    // first k seeds that reach it are kept, and the file is complete once every point is. The
+    // shards ran the others too: their CPU goes into the summary's CPU spent.
     const auto points = static_cast<int64_t>(info.point_labels.size());
     const int64_t seeds = info.planned_runs / points;
     const std::map<int64_t, std::string> present(sources.begin(), sources.end());
-    std::map<int64_t, double> finished;
-    for (const auto& [i, path] : sources) finished[i] = target_quantity_of(headline_of(path, i), info.target_quantity);
+    std::map<int64_t, double> finished, cpu;
+    for (const auto& [i, path] : sources) {
+      const RunImage headline = headline_of(path, i);
+      finished[i] = target_quantity_of(headline, info.target_quantity);
+      cpu[i] = headline.cpu_seconds;
+    }
     std::vector<std::pair<int64_t, std::string>> kept;
     complete = true;
     for (int64_t p = 0; p < points; ++p) {
@@ -694,17 +705,21 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
       for (int64_t s = 0; s < seeds; ++s) indices[static_cast<size_t>(s)] = p * seeds + s;
       const int64_t cut = first_left_out(indices, finished, info.target_value);
       for (int64_t i : indices) {
-        if (cut >= 0 && i >= cut) break;
         const auto it = present.find(i);
-        if (it != present.end()) kept.push_back(*it);
-        else complete = false;
+        if (cut >= 0 && i >= cut) {
+          if (it != present.end()) left_out_cpu.push_back(cpu.at(i));
+        } else if (it != present.end()) {
+          kept.push_back(*it);
+        } else {
+          complete = false;
+        }
       }
     }
     if (kept.size() < sources.size())
       std::cout << "fallens: " << sources.size() - kept.size() << " runs beyond their point's target_standard_error left out\n";
     sources = std::move(kept);
   }
-  const int64_t failed = assemble(output, info, sources, complete);
+  const int64_t failed = assemble(output, info, sources, left_out_cpu, complete);
   std::cout << "fallens: merged " << shards.size() << " shards into " << output << " (" << sources.size()
             << " of " << info.planned_runs << " runs" << (complete ? "" : ", incomplete") << ")\n";
   if (!complete) {

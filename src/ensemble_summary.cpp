@@ -269,7 +269,8 @@ int64_t target_cut(std::span<const TargetRun> runs_in_seed_order, double target)
 }
 
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
-                          const SummaryOptions& options) {
+                          const SummaryOptions& options,
+                          std::span<const double> left_out_cpu_seconds) {
   validate(options);
 
   std::vector<const PointInfo*> infos;
@@ -303,8 +304,12 @@ EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const Point
     it->second.push_back(&r);
     ++e.runs;
     if (r.result->status != "ok") ++e.failed_runs;
-    e.cpu_seconds += r.result->cpu_seconds;
+    e.kept_cpu_seconds += r.result->cpu_seconds;
   }
+  // The runs left out were paid for too: what the ensemble cost is more than its statistics'.
+  e.left_out_runs = int64_t(left_out_cpu_seconds.size());
+  e.cpu_seconds = std::accumulate(left_out_cpu_seconds.begin(), left_out_cpu_seconds.end(),
+                                  e.kept_cpu_seconds);
 
   WelchCache welch(options.welch_overlap);
   std::vector<double> S0_sd(infos.size());

@@ -536,6 +536,9 @@ RunResult read_run_indicators(const h5::Group& group) {
   RunResult r;
   Reader rd(group);
   indicators(rd, r);
+  const h5::Group timing_group = group.open_group("timing");
+  Reader tr(timing_group);
+  timing(tr, r);
   return r;
 }
 

@@ -155,7 +155,9 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   g.set_attr("runs", s.runs);
   g.set_attr("failed_runs", s.failed_runs);
   g.set_attr("point_count", s.points.size());
+  g.set_attr("left_out_runs", s.left_out_runs);
   g.set_attr("cpu_seconds", s.cpu_seconds);
+  g.set_attr("kept_cpu_seconds", s.kept_cpu_seconds);
   g.set_attr("aspect_fit_valid", int64_t{s.aspect_fit_valid ? 1 : 0});
   g.set_attr("aspect_fit_K_mu_w", s.aspect_fit.K_mu_w);
   g.set_attr("aspect_fit_K_mu_w_stderr", s.aspect_fit.K_mu_w_stderr);
@@ -182,7 +184,9 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
   EnsembleSummary s;
   s.runs = g.attr_int("runs");
   s.failed_runs = g.attr_int("failed_runs");
+  s.left_out_runs = g.attr_int("left_out_runs");
   s.cpu_seconds = g.attr_double("cpu_seconds");
+  s.kept_cpu_seconds = g.attr_double("kept_cpu_seconds");
   s.aspect_fit_valid = g.attr_int("aspect_fit_valid") != 0;
   s.aspect_fit.K_mu_w = g.attr_double("aspect_fit_K_mu_w");
   s.aspect_fit.K_mu_w_stderr = g.attr_double("aspect_fit_K_mu_w_stderr");
@@ -284,8 +288,15 @@ std::string format_summary(const EnsembleSummary& s) {
   std::snprintf(line, sizeof line,
                 "runs: %" PRId64 " (%" PRId64 " failed), CPU %.1f s; cracks %" PRId64 ", lasting %" PRId64
                 " (%" PRId64 " below h0/2%s)\n",
-                s.runs, s.failed_runs, s.cpu_seconds, cracks, lasting, lasting_low, unplaced.c_str());
+                s.runs, s.failed_runs, s.kept_cpu_seconds, cracks, lasting, lasting_low, unplaced.c_str());
   out += line;
+  if (s.left_out_runs > 0) {
+    std::snprintf(line, sizeof line,
+                  "runs left out beyond their point's target: %" PRId64 " (%.1f CPU s); CPU spent "
+                  "in all %.1f s\n",
+                  s.left_out_runs, s.cpu_seconds - s.kept_cpu_seconds, s.cpu_seconds);
+    out += line;
+  }
   return out;
 }
 

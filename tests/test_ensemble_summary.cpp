@@ -71,6 +71,8 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
   EXPECT_EQ(a.runs, b.runs);
   EXPECT_EQ(a.failed_runs, b.failed_runs);
   EXPECT_TRUE(same(a.cpu_seconds, b.cpu_seconds));
+  EXPECT_TRUE(same(a.kept_cpu_seconds, b.kept_cpu_seconds));
+  EXPECT_EQ(a.left_out_runs, b.left_out_runs);
   EXPECT_EQ(a.aspect_fit_valid, b.aspect_fit_valid);
   EXPECT_TRUE(same(a.aspect_fit.K_mu_w, b.aspect_fit.K_mu_w));
   EXPECT_TRUE(same(a.aspect_fit.K_mu_w_stderr, b.aspect_fit.K_mu_w_stderr));
@@ -209,6 +211,30 @@ TEST(Summarize, FailedRunsAreCountedAndContributeNothingElse) {
   // ... and the error-versus-cost curve pays for it as well: 2 + 5 + 3.
   ASSERT_EQ(p.cumulative_cpu_seconds.size(), 1u);
   EXPECT_DOUBLE_EQ(p.cumulative_cpu_seconds[0], 10.0);
+}
+
+// Runs that target_standard_error left out of the file were computed all the same: their CPU
+// is in cpu_seconds (what was spent), not in kept_cpu_seconds or any statistic.
+TEST(Summarize, CpuOfRunsLeftOutBeyondATargetIsSpentToo) {
+  const std::vector<RunResult> runs{fall_run(0.8, 2.0, 2.0), fall_run(0.9, 2.0, 3.0)};
+  const std::vector<double> left_out{4.5, 0.5};
+  const EnsembleSummary e = summarize(records(runs), one_point, {}, left_out);
+  EXPECT_EQ(e.runs, 2);
+  EXPECT_EQ(e.left_out_runs, 2);
+  EXPECT_DOUBLE_EQ(e.kept_cpu_seconds, 5.0);
+  EXPECT_DOUBLE_EQ(e.cpu_seconds, 10.0);
+  EXPECT_EQ(e.points[0].runs, 2);
+  EXPECT_EQ(e.points[0].cumulative_cpu_seconds, std::vector<double>{5.0});
+  const std::string text = format_summary(e);
+  EXPECT_NE(text.find("runs: 2 (0 failed), CPU 5.0 s; "), std::string::npos) << text;
+  EXPECT_NE(text.find("\nruns left out beyond their point's target: 2 (5.0 CPU s); CPU spent in "
+                      "all 10.0 s\n"),
+            std::string::npos) << text;
+  // Without runs left out the two agree, and the text has no such line.
+  const EnsembleSummary all = summarize(records(runs), one_point);
+  EXPECT_EQ(all.left_out_runs, 0);
+  EXPECT_EQ(all.cpu_seconds, all.kept_cpu_seconds);
+  EXPECT_EQ(format_summary(all).find("left out beyond"), std::string::npos);
 }
 
 TEST(Summarize, CrackHeightsLandInTheirBinsAndDensitiesIntegrateToOne) {
@@ -590,7 +616,8 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
   a.records.push_back({int64_t(a.results.size()), 7, &storage[0]});  // one run: NaN stderr
   a.points.push_back({7, "a point with a long label that the terminal table will shorten"});
   a.points.push_back({12345, "empty"});  // five digits, no runs
-  return summarize(a.records, a.points);
+  const std::vector<double> left_out_cpu{1.5};  // a run a target left out
+  return summarize(a.records, a.points, {}, left_out_cpu);
 }
 
 TEST_F(SummaryFile, WriteReadRoundTrip) {
@@ -661,7 +688,8 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   EXPECT_GT(with_history, 0);
   // header, points, one line for the point with a crack without a height, fit, the point the
   // weighted fit left out, one error-against-CPU-time line per point with a history, totals
-  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + 1);
+  // and the CPU of the run a target left out
+  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + 1 + 1);
   EXPECT_NE(text.find("K mu_w = 0.1200 +- 0.0000 over 3 points, weighted\n  left out of it: 1 "
                       "points without a standard error of Gamma (e.g. one run)\n"),
             std::string::npos) << text;
@@ -680,6 +708,9 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   EXPECT_NE(text.find("a point with a long label..."), std::string::npos);
   EXPECT_NE(text.find("K mu_w = 0.1200"), std::string::npos);
   EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 10, lasting 5 (3 below h0/2)\n"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("\nruns left out beyond their point's target: 1 (1.5 CPU s); CPU spent in "
+                      "all 11.5 s\n"),
             std::string::npos) << text;
   size_t start = 0, widest = 0;
   for (size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)

@@ -182,7 +182,8 @@ TEST_F(RunIo, ARunWithoutMassBelowReadsWithNaN) {
   EXPECT_EQ(back.cracks[0].relative_height, r.cracks[0].relative_height);
 }
 
-// The indicators alone (what the ensemble's target needs) match the full read, without series.
+// The indicators and timing alone (what the ensemble's target needs) match the full read,
+// without series.
 TEST_F(RunIo, IndicatorsReadAloneMatchTheFullRun) {
   const RunResult r = full_sample_run(sample_scene());
   write_sample_file(r);
@@ -192,6 +193,8 @@ TEST_F(RunIo, IndicatorsReadAloneMatchTheFullRun) {
   EXPECT_EQ(i.fall.gamma, r.fall.gamma);
   EXPECT_EQ(i.fall.K_mu_w, r.fall.K_mu_w);
   EXPECT_EQ(i.pair_collisions, r.pair_collisions);
+  EXPECT_EQ(i.cpu_seconds, 12.25);  // what a run left out by a target cost
+  EXPECT_EQ(i.wall_seconds, 12.5);
   EXPECT_FALSE(r.top.t.empty());
   EXPECT_TRUE(i.top.t.empty());
   EXPECT_TRUE(i.cracks.empty());

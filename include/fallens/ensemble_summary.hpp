@@ -94,7 +94,8 @@ struct PointSummary {
   // Error against cost: entry j is taken when the (j+2)-th run with a finite gamma (index order)
   // is done. gamma_stderr_history[j] is the standard error of gamma over those j+2 runs, and
   // cumulative_cpu_seconds[j] the CPU seconds of every run of the point up to and including that
-  // one, failed runs too, since their time was spent as well. The last entry is gamma_stderr.
+  // one, failed runs too, since their time was spent as well (runs a target left out come after
+  // the point's last kept run and are in none). The last entry is gamma_stderr.
   std::vector<double> cumulative_cpu_seconds, gamma_stderr_history;
 };
 
@@ -116,17 +117,24 @@ struct EnsembleSummary {
   bool aspect_fit_weighted = false;
   int64_t aspect_fit_points_without_error = 0;
   int64_t runs = 0, failed_runs = 0;
-  double cpu_seconds = 0.0;  // all runs, failed ones included
+  // Runs that were computed but are not among the runs summarised: target_standard_error left
+  // them out (they ran beyond the count their point's pilot fixed, in flight when it fell, or in
+  // a shard). They count here and in cpu_seconds, nowhere else.
+  int64_t left_out_runs = 0;
+  double cpu_seconds = 0.0;       // the CPU spent: every run, failed and left-out ones included
+  double kept_cpu_seconds = 0.0;  // that of the runs summarised alone (failed ones included)
 };
 
 // Runs are taken in ascending index whatever order they are passed in, so the result depends on
-// the set of runs only. Throws std::invalid_argument for a null result, a repeated run index or
+// the set of runs only. left_out_cpu_seconds holds the CPU seconds of each run that was
+// computed but left out of `runs` (left_out_runs, cpu_seconds). Throws std::invalid_argument for a null result, a repeated run index or
 // point id, a run whose point is not in `points`, a run with a pressure series of at least
 // welch_segment samples but no positive series_dt, runs of one point with different series_dt
 // (their spectra have no common frequency axis), and invalid Welch options. Points without runs
 // appear with runs = 0 and NaN statistics.
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
-                          const SummaryOptions& options = {});
+                          const SummaryOptions& options = {},
+                          std::span<const double> left_out_cpu_seconds = {});
 
 // Sample standard deviation (n - 1) over sqrt(n); NaN for fewer than 2 values.
 double standard_error(std::span<const double> values);

@@ -20,8 +20,9 @@ namespace fallens {
 void write_run(h5::Group& group, const RunResult& r, const std::string& scene_yaml);
 // Exact inverse of write_run: every field, bit for bit (NaN included).
 RunResult read_run(const h5::Group& group);
-// Only the status and scalar indicators (the run group's attributes, fall_gamma among them):
-// what a reader that decides on runs needs, without their series.
+// Only the status and scalar indicators (the run group's attributes, fall_gamma among them)
+// and the timing (CPU seconds): what a reader that decides on runs, or counts their cost,
+// needs, without their series.
 RunResult read_run_indicators(const h5::Group& group);
 std::string read_scene_yaml(const h5::Group& group);
 

@@ -1,7 +1,8 @@
 // The ensemble summary in HDF5 (an ensemble file's /summary) and as a terminal table.
 //
 // Layout under the summary group (all numbers float64 unless marked int64; NaN is stored as is):
-//   attributes   runs, failed_runs, point_count (int64); cpu_seconds;
+//   attributes   runs, failed_runs, left_out_runs, point_count (int64); cpu_seconds,
+//                kept_cpu_seconds;
 //                aspect_fit_valid (int64 0/1), aspect_fit_K_mu_w, aspect_fit_K_mu_w_stderr,
 //                aspect_fit_points, aspect_fit_weighted (0/1), aspect_fit_points_without_error
 //                (int64)

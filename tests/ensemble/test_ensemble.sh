@@ -5,7 +5,8 @@
 #      ends complete, valid (h5dump) and equal to an uninterrupted run;
 #   3. a failing run is recorded with its status while the others finish (exit code 3);
 #   4. SIGTERM: work stops, what arrived is written (complete = 0), exit 143, resumable;
-#      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards;
+#      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards, and
+#      /summary's cpu_seconds counts the runs it left out;
 #   5. an unwritable output is an error (exit 2) before any run starts;
 #   6. `fallens plan` ends with `total: N runs`; a bad ensemble exits 2 naming file and key.
 # Usage: test_ensemble.sh FALLENS TINY_ENSEMBLE.yaml
@@ -148,6 +149,30 @@ mpirun -n 2 "$FALLENS" target.yaml --shard 1/2 -o ts1.h5 >/dev/null 2>&1 || fail
 grep -q "merged 2 shards into tm.h5 (8 of 12 runs)" tm.out || fail "target merge: $(cat tm.out)"
 compare tm.h5 t1.h5 8
 "$PY" -c "import h5py,sys; f=h5py.File('tm.h5','r'); sys.exit(0 if f.attrs['complete'] == 1 else 1)" || fail "merged target file not complete"
+# The runs left out were computed all the same: /summary's cpu_seconds is the CPU spent on every
+# run (the shards ran all 12), kept_cpu_seconds that of the 8 in the file. Unsharded, the runs
+# left out are those the log names (in flight when the pilot decided).
+"$PY" - <<'PYCODE' || fail "the summary's CPU seconds leave out what the runs beyond the target cost"
+import h5py, re
+def cpu(path):
+    with h5py.File(path, "r") as f:
+        return [float(f["runs"][k]["timing"].attrs["cpu_seconds"]) for k in f["runs"]]
+def summary(path):
+    with h5py.File(path, "r") as f:
+        return dict(f["summary"].attrs)
+spent, kept, s = sum(cpu("ts0.h5") + cpu("ts1.h5")), sum(cpu("tm.h5")), summary("tm.h5")
+assert len(cpu("ts0.h5") + cpu("ts1.h5")) == 12 and s["runs"] == 8 and s["left_out_runs"] == 4, s
+assert abs(s["cpu_seconds"] - spent) <= 1e-12 * spent, (s["cpu_seconds"], spent)
+assert abs(s["kept_cpu_seconds"] - kept) <= 1e-12 * kept, (s["kept_cpu_seconds"], kept)
+assert spent > kept, (spent, kept)
+for name in ("t1", "t4"):
+    m = re.search(r"\] (\d+) runs that ran beyond their point's target are left out", open(name + ".log").read())
+    left_out, s, kept = int(m.group(1)) if m else 0, summary(name + ".h5"), sum(cpu(name + ".h5"))
+    assert s["left_out_runs"] == left_out, (name, s["left_out_runs"], left_out)
+    assert abs(s["kept_cpu_seconds"] - kept) <= 1e-12 * kept, (name, s["kept_cpu_seconds"], kept)
+    assert (s["cpu_seconds"] > kept) == (left_out > 0) and s["cpu_seconds"] >= kept, (name, s["cpu_seconds"], kept)
+    print("  %s: %d runs left out, CPU %.4g s spent, %.4g s in the file" % (name, left_out, s["cpu_seconds"], kept))
+PYCODE
 # One shard of two is not the ensemble: the file is written but says so, and the exit is 3.
 set +e
 "$FALLENS" merge half.h5 ts0.h5 >half.out 2>&1
