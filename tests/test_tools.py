@@ -53,25 +53,25 @@ def write_ensemble(path, runs, failed):
 
 
 def write_summary_points(path):
-    """An ensemble file whose /summary has three points as fallens writes them: points 0 and 1
-    with three runs, point 2 with a single run, whose standard errors (gamma_stderr, psd_stderr)
-    are NaN, whose error history is empty (it starts at the second run) and which the weighted
-    aspect-ratio fit leaves out."""
+    """An ensemble file whose /summary has three points as fallens writes them: point 0 with
+    three runs, point 1 with two (its error history has one entry, after the second run), point 2
+    with a single run, whose standard errors (gamma_stderr, psd_stderr) are NaN, whose error
+    history is empty and which the weighted aspect-ratio fit leaves out."""
     nan = float("nan")
     f_axis = np.arange(9) * 10.0
     with h5py.File(path, "w") as f:
         f.attrs["creator"] = "fallens"
         g = f.create_group("runs")
-        for i in range(7):
+        for i, point in enumerate((0, 0, 0, 1, 1, 2)):
             r = g.create_group(f"{i:06d}")
-            r.attrs["status"], r.attrs["point"] = "ok", i // 3
+            r.attrs["status"], r.attrs["point"] = "ok", point
         s = f.create_group("summary")
-        s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = 7, 0, 3
+        s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = 6, 0, 3
         s.attrs["aspect_fit_valid"], s.attrs["aspect_fit_weighted"] = 1, 1
         s.attrs["aspect_fit_points"], s.attrs["aspect_fit_points_without_error"] = 2, 1
         s.attrs["aspect_fit_K_mu_w"], s.attrs["aspect_fit_K_mu_w_stderr"] = 0.12, 0.01
         for point, runs, se, history in ((0, 3, 0.002, [0.003, 0.002]),
-                                         (1, 3, 0.003, [0.004, 0.003]), (2, 1, nan, [])):
+                                         (1, 2, 0.003, [0.003]), (2, 1, nan, [])):
             p = s.create_group(f"points/{point:04d}")
             p.attrs.update(point=point, label=f"S0={1 + point}", runs=runs, ok_runs=runs,
                            psd_runs=runs, psd_alpha_valid=0, gamma_mean=0.9 - 0.1 * point,
@@ -257,13 +257,18 @@ class Tools(unittest.TestCase):
         fig = plot_ensemble.fig_psd(points)
         ax = fig.axes[0]
         self.assertEqual([t.get_text() for t in ax.get_legend().get_texts()],
-                         ["S0=1 (3 runs)", "S0=2 (3 runs)", "S0=3 (1 run), no error band"])
-        self.assertEqual(len(ax.collections), 2)    # the bands of the 3-run points only
+                         ["S0=1 (3 runs)", "S0=2 (2 runs)", "S0=3 (1 run), no error band"])
+        self.assertEqual(len(ax.collections), 2)    # the bands of the points with 2 runs or more
         top, _ = plot_ensemble.read_summary(self.single_run_point)
         ax = plot_ensemble.fig_gamma0(points, top).axes[0]
         self.assertEqual(sorted(t.get_text() for t in ax.get_legend().get_texts()),
                          ["exp(-S0 K mu_w), K mu_w = 0.1200 +- 0.0100, weighted",
                           "no standard error: left out of the fit", "simulations"])
+        # The error history starts at the second run: one point for point 1, none for point 2.
+        histories = [p for p in points if plot_ensemble.has_history(p)]
+        self.assertEqual([p["point"] for p in histories], [0, 1])
+        ax = plot_ensemble.fig_error_vs_cpu(histories).axes[0]
+        self.assertEqual([len(line.get_xdata()) for line in ax.get_lines()[::2]], [2, 1])
 
     def test_plot_ensemble_unwritable_outdir(self):
         self.assertError(tool("plot_ensemble.py", self.empty, "-o", self.text),
