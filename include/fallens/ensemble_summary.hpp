@@ -82,9 +82,9 @@ struct PointSummary {
 
   // Welch PSD of pressure.total_series, (N/m)^2/Hz, of every ok run with at least welch_segment
   // samples (psd_runs of them), averaged bin by bin; psd_stderr is the standard error of that
-  // mean (NaN for a single run, as standard_error()). All empty when psd_runs = 0. psd_alpha is the slope of the mean
-  // spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max] (Hz, from the options);
-  // NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
+  // mean (NaN for a single run, as standard_error()). All empty when psd_runs = 0. psd_alpha is
+  // the slope of the mean spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max]
+  // (Hz, from the options); NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
   std::vector<double> psd_frequency, psd_mean, psd_stderr;
   int64_t psd_runs = 0;
   double psd_alpha = 0.0, psd_alpha_stderr = 0.0;
@@ -127,11 +127,11 @@ struct EnsembleSummary {
 
 // Runs are taken in ascending index whatever order they are passed in, so the result depends on
 // the set of runs only. left_out_cpu_seconds holds the CPU seconds of each run that was
-// computed but left out of `runs` (left_out_runs, cpu_seconds). Throws std::invalid_argument for a null result, a repeated run index or
-// point id, a run whose point is not in `points`, a run with a pressure series of at least
-// welch_segment samples but no positive series_dt, runs of one point with different series_dt
-// (their spectra have no common frequency axis), and invalid Welch options. Points without runs
-// appear with runs = 0 and NaN statistics.
+// computed but left out of `runs` (left_out_runs, cpu_seconds). Throws std::invalid_argument
+// for a null result, a repeated run index or point id, a run whose point is not in `points`, a
+// run with a pressure series of at least welch_segment samples but no positive series_dt, runs
+// of one point with different series_dt (their spectra have no common frequency axis), and
+// invalid Welch options. Points without runs appear with runs = 0 and NaN statistics.
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
                           const SummaryOptions& options = {},
                           std::span<const double> left_out_cpu_seconds = {});
