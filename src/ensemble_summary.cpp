@@ -105,13 +105,19 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
     for (const Crack& c : r.cracks) {
       ++s.cracks_total;
       if (!first || c.t_open < first->t_open) first = &c;
+      // A crack without a height is neither below nor above h0/2: it is counted apart, so that
+      // it sits in no fraction's denominator while it cannot be in the numerator.
+      const bool has_height = !std::isnan(c.relative_height);
+      s.cracks_without_height += !has_height;
       if (c.stable) {
         ++s.stable_cracks;
+        s.stable_without_height += !has_height;
         stable_heights.push_back(c.relative_height);
         if (c.relative_height < 0.5) ++s.stable_below_half;
       }
       if (c.lasting) {
         ++s.lasting_cracks;
+        s.lasting_without_height += !has_height;
         lasting_heights.push_back(c.relative_height);
         if (c.relative_height < 0.5) ++s.lasting_below_half;
       }
@@ -142,8 +148,9 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
   s.K_mu_w_stderr = standard_error(fall.K_mu_w);
   s.S0_mean = mean_or_nan(fall.S0);
   S0_sd = fall.S0.size() < 2 ? 0.0 : sample_sd(fall.S0);
+  const int64_t stable_with_height = s.stable_cracks - s.stable_without_height;
   s.fraction_stable_below_half =
-      s.stable_cracks > 0 ? double(s.stable_below_half) / double(s.stable_cracks) : nan;
+      stable_with_height > 0 ? double(s.stable_below_half) / double(stable_with_height) : nan;
 
   const int bins = o.histogram_bins;
   s.histogram_edges.resize(size_t(bins) + 1);
@@ -209,19 +216,32 @@ void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
     }
   }
   e.aspect_fit = {nan, nan, int(S0.size())};
-  e.aspect_fit_valid = false;
+  e.aspect_fit_valid = e.aspect_fit_weighted = false;
+  e.aspect_fit_points_without_error = 0;
   if (S0.size() < 2) return;
   for (size_t i = 0; i < S0.size(); ++i)
     for (size_t j = i + 1; j < S0.size(); ++j)
       if (std::abs(S0[i] - S0[j]) <= sd[i] + sd[j]) return;
 
-  // The fit takes weights from all points or from none.
-  const bool weighted =
-      std::all_of(err.begin(), err.end(), [](double x) { return std::isfinite(x) && x > 0.0; });
-  const ExpFit fit = fit_K_mu_w_across_aspect_ratios(
-      S0, gamma, weighted ? std::span<const double>(err) : std::span<const double>());
+  // Weighted by the points that have an error. A point without one (a single run: NaN) has no
+  // weight a least-squares fit could give it: equal weights for all would give it, and a point
+  // of 16 seeds, the same say, and switch the whole fit to the scatter-based error because of
+  // one run. So it is left out, and counted. With fewer than 2 points that have an error there
+  // is nothing to weight by, and the fit takes every point with equal weights.
+  std::vector<double> wS0, wgamma, werr;
+  for (size_t i = 0; i < S0.size(); ++i)
+    if (std::isfinite(err[i]) && err[i] > 0.0) {
+      wS0.push_back(S0[i]);
+      wgamma.push_back(gamma[i]);
+      werr.push_back(err[i]);
+    }
+  const bool weighted = wS0.size() >= 2;
+  const ExpFit fit = weighted ? fit_K_mu_w_across_aspect_ratios(wS0, wgamma, werr)
+                              : fit_K_mu_w_across_aspect_ratios(S0, gamma, {});
   e.aspect_fit = fit;
   e.aspect_fit_valid = std::isfinite(fit.K_mu_w);
+  e.aspect_fit_weighted = weighted;
+  e.aspect_fit_points_without_error = weighted ? int64_t(S0.size() - wS0.size()) : 0;
 }
 
 }  // namespace
@@ -249,7 +269,8 @@ int64_t target_cut(std::span<const TargetRun> runs_in_seed_order, double target)
 }
 
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
-                          const SummaryOptions& options) {
+                          const SummaryOptions& options,
+                          std::span<const double> left_out_cpu_seconds) {
   validate(options);
 
   std::vector<const PointInfo*> infos;
@@ -283,8 +304,12 @@ EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const Point
     it->second.push_back(&r);
     ++e.runs;
     if (r.result->status != "ok") ++e.failed_runs;
-    e.cpu_seconds += r.result->cpu_seconds;
+    e.kept_cpu_seconds += r.result->cpu_seconds;
   }
+  // The runs left out were paid for too: what the ensemble cost is more than its statistics'.
+  e.left_out_runs = int64_t(left_out_cpu_seconds.size());
+  e.cpu_seconds = std::accumulate(left_out_cpu_seconds.begin(), left_out_cpu_seconds.end(),
+                                  e.kept_cpu_seconds);
 
   WelchCache welch(options.welch_overlap);
   std::vector<double> S0_sd(infos.size());

@@ -64,6 +64,9 @@ void write_point(h5::Group& g, const PointSummary& p) {
   g.set_attr("fraction_stable_below_half", p.fraction_stable_below_half);
   g.set_attr("lasting_cracks", p.lasting_cracks);
   g.set_attr("lasting_below_half", p.lasting_below_half);
+  g.set_attr("cracks_without_height", p.cracks_without_height);
+  g.set_attr("stable_without_height", p.stable_without_height);
+  g.set_attr("lasting_without_height", p.lasting_without_height);
   g.set_attr("psd_runs", p.psd_runs);
   g.set_attr("psd_alpha", p.psd_alpha);
   g.set_attr("psd_alpha_stderr", p.psd_alpha_stderr);
@@ -102,6 +105,9 @@ PointSummary read_point(const h5::Group& g) {
   p.fraction_stable_below_half = g.attr_double("fraction_stable_below_half");
   p.lasting_cracks = g.attr_int("lasting_cracks");
   p.lasting_below_half = g.attr_int("lasting_below_half");
+  p.cracks_without_height = g.attr_int("cracks_without_height");
+  p.stable_without_height = g.attr_int("stable_without_height");
+  p.lasting_without_height = g.attr_int("lasting_without_height");
   p.psd_runs = g.attr_int("psd_runs");
   p.psd_alpha = g.attr_double("psd_alpha");
   p.psd_alpha_stderr = g.attr_double("psd_alpha_stderr");
@@ -135,6 +141,13 @@ std::string value_with_error(double v, double err, int digits = 4) {
   return buf;
 }
 
+// A point's label (its id if it has none) within `width` columns, cut with "..." if longer.
+std::string shown_label(const PointSummary& p, size_t width) {
+  std::string label = p.label.empty() ? std::to_string(p.point) : p.label;
+  if (label.size() > width) label = label.substr(0, width - 3) + "...";
+  return label;
+}
+
 }  // namespace
 
 void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
@@ -142,11 +155,15 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   g.set_attr("runs", s.runs);
   g.set_attr("failed_runs", s.failed_runs);
   g.set_attr("point_count", s.points.size());
+  g.set_attr("left_out_runs", s.left_out_runs);
   g.set_attr("cpu_seconds", s.cpu_seconds);
+  g.set_attr("kept_cpu_seconds", s.kept_cpu_seconds);
   g.set_attr("aspect_fit_valid", int64_t{s.aspect_fit_valid ? 1 : 0});
   g.set_attr("aspect_fit_K_mu_w", s.aspect_fit.K_mu_w);
   g.set_attr("aspect_fit_K_mu_w_stderr", s.aspect_fit.K_mu_w_stderr);
   g.set_attr("aspect_fit_points", s.aspect_fit.points);
+  g.set_attr("aspect_fit_weighted", int64_t{s.aspect_fit_weighted ? 1 : 0});
+  g.set_attr("aspect_fit_points_without_error", s.aspect_fit_points_without_error);
 
   std::vector<double> table;
   table.reserve(s.points.size() * kTableWidth);
@@ -167,11 +184,15 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
   EnsembleSummary s;
   s.runs = g.attr_int("runs");
   s.failed_runs = g.attr_int("failed_runs");
+  s.left_out_runs = g.attr_int("left_out_runs");
   s.cpu_seconds = g.attr_double("cpu_seconds");
+  s.kept_cpu_seconds = g.attr_double("kept_cpu_seconds");
   s.aspect_fit_valid = g.attr_int("aspect_fit_valid") != 0;
   s.aspect_fit.K_mu_w = g.attr_double("aspect_fit_K_mu_w");
   s.aspect_fit.K_mu_w_stderr = g.attr_double("aspect_fit_K_mu_w_stderr");
   s.aspect_fit.points = static_cast<int>(g.attr_int("aspect_fit_points"));
+  s.aspect_fit_weighted = g.attr_int("aspect_fit_weighted") != 0;
+  s.aspect_fit_points_without_error = g.attr_int("aspect_fit_points_without_error");
   // An ensemble without points writes no points/ group: create_group makes it with the first.
   if (g.has("points")) {
     const h5::Group points = g.open_group("points");
@@ -201,12 +222,13 @@ std::string format_summary(const EnsembleSummary& s) {
                 "ok/runs", "Gamma", "K mu_w", "stable<h0/2", "alpha");
   out += line;
   for (const PointSummary& p : s.points) {
-    std::string label = p.label.empty() ? std::to_string(p.point) : p.label;
-    if (label.size() > label_width) label = label.substr(0, label_width - 3) + "...";
+    const std::string label = shown_label(p, label_width);
     const std::string runs = std::to_string(p.ok_runs) + "/" + std::to_string(p.runs);
-    const std::string stable = p.stable_cracks > 0 ? std::to_string(p.stable_below_half) + "/" +
-                                                         std::to_string(p.stable_cracks)
-                                                   : std::string("--");
+    // Out of the stable cracks with a height: those without one are listed below the table.
+    const int64_t placed = p.stable_cracks - p.stable_without_height;
+    const std::string stable = placed > 0 ? std::to_string(p.stable_below_half) + "/" +
+                                                std::to_string(placed)
+                                          : std::string("--");
     const std::string alpha = p.psd_alpha_valid
                                   ? value_with_error(p.psd_alpha, p.psd_alpha_stderr, 2)
                                   : std::string("--");
@@ -216,38 +238,65 @@ std::string format_summary(const EnsembleSummary& s) {
         value_with_error(p.K_mu_w_mean, p.K_mu_w_stderr).c_str(), stable.c_str(), alpha.c_str());
     out += line;
   }
-  if (s.aspect_fit_valid)
+  for (const PointSummary& p : s.points) {
+    if (p.cracks_without_height == 0) continue;
     std::snprintf(line, sizeof line,
-                  "aspect-ratio fit Gamma0 = exp(-S0 K mu_w): K mu_w = %s over %d points\n",
+                  "  %s: cracks without a height %" PRId64 " (stable %" PRId64 ", lasting %" PRId64
+                  ") left out\n",
+                  shown_label(p, label_width).c_str(), p.cracks_without_height,
+                  p.stable_without_height, p.lasting_without_height);
+    out += line;
+  }
+  if (s.aspect_fit_valid) {
+    std::snprintf(line, sizeof line,
+                  "aspect-ratio fit Gamma0 = exp(-S0 K mu_w): K mu_w = %s over %d points, %s\n",
                   value_with_error(s.aspect_fit.K_mu_w, s.aspect_fit.K_mu_w_stderr).c_str(),
-                  s.aspect_fit.points);
-  else
+                  s.aspect_fit.points, s.aspect_fit_weighted ? "weighted" : "equal weights");
+    out += line;
+    if (s.aspect_fit_points_without_error > 0) {
+      std::snprintf(line, sizeof line,
+                    "  left out of it: %" PRId64 " points without a standard error of Gamma (e.g. one run)\n",
+                    s.aspect_fit_points_without_error);
+      out += line;
+    }
+  } else {
     std::snprintf(
         line, sizeof line,
         "aspect-ratio fit: none (needs >= 2 points with Gamma and distinct S0; %d usable)\n",
         s.aspect_fit.points);
-  out += line;
+    out += line;
+  }
   // Error against run time: the standard error of Gamma after the first and the last run.
   for (const PointSummary& p : s.points) {
     const auto& se = p.gamma_stderr_history;
     if (se.empty()) continue;
     std::snprintf(line, sizeof line, "  se(Gamma) %-*s %.2g after %.3g CPU s -> %.2g after %.3g CPU s\n",
-                  int(label_width), (p.label.empty() ? std::to_string(p.point) : p.label).substr(0, label_width).c_str(),
+                  int(label_width), shown_label(p, label_width).c_str(),
                   se.front(), p.cumulative_cpu_seconds.front(), se.back(), p.cumulative_cpu_seconds.back());
     out += line;
   }
   // Lasting cracks (open >= 0.4 sqrt(d/g)) over all points: the cracks a camera would see.
-  int64_t cracks = 0, lasting = 0, lasting_low = 0;
+  int64_t cracks = 0, lasting = 0, lasting_low = 0, lasting_unplaced = 0;
   for (const PointSummary& p : s.points) {
     cracks += p.cracks_total;
     lasting += p.lasting_cracks;
     lasting_low += p.lasting_below_half;
+    lasting_unplaced += p.lasting_without_height;
   }
+  std::string unplaced;
+  if (lasting_unplaced > 0) unplaced = ", " + std::to_string(lasting_unplaced) + " without a height";
   std::snprintf(line, sizeof line,
                 "runs: %" PRId64 " (%" PRId64 " failed), CPU %.1f s; cracks %" PRId64 ", lasting %" PRId64
-                " (%" PRId64 " below h0/2)\n",
-                s.runs, s.failed_runs, s.cpu_seconds, cracks, lasting, lasting_low);
+                " (%" PRId64 " below h0/2%s)\n",
+                s.runs, s.failed_runs, s.kept_cpu_seconds, cracks, lasting, lasting_low, unplaced.c_str());
   out += line;
+  if (s.left_out_runs > 0) {
+    std::snprintf(line, sizeof line,
+                  "runs left out beyond their point's target: %" PRId64 " (%.1f CPU s); CPU spent "
+                  "in all %.1f s\n",
+                  s.left_out_runs, s.cpu_seconds - s.kept_cpu_seconds, s.cpu_seconds);
+    out += line;
+  }
   return out;
 }
 

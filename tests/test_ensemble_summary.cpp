@@ -71,10 +71,14 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
   EXPECT_EQ(a.runs, b.runs);
   EXPECT_EQ(a.failed_runs, b.failed_runs);
   EXPECT_TRUE(same(a.cpu_seconds, b.cpu_seconds));
+  EXPECT_TRUE(same(a.kept_cpu_seconds, b.kept_cpu_seconds));
+  EXPECT_EQ(a.left_out_runs, b.left_out_runs);
   EXPECT_EQ(a.aspect_fit_valid, b.aspect_fit_valid);
   EXPECT_TRUE(same(a.aspect_fit.K_mu_w, b.aspect_fit.K_mu_w));
   EXPECT_TRUE(same(a.aspect_fit.K_mu_w_stderr, b.aspect_fit.K_mu_w_stderr));
   EXPECT_EQ(a.aspect_fit.points, b.aspect_fit.points);
+  EXPECT_EQ(a.aspect_fit_weighted, b.aspect_fit_weighted);
+  EXPECT_EQ(a.aspect_fit_points_without_error, b.aspect_fit_points_without_error);
   ASSERT_EQ(a.points.size(), b.points.size());
   for (size_t i = 0; i < a.points.size(); ++i) {
     const PointSummary &p = a.points[i], &q = b.points[i];
@@ -96,6 +100,9 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
     EXPECT_EQ(p.stable_below_half, q.stable_below_half);
     EXPECT_EQ(p.lasting_cracks, q.lasting_cracks);
     EXPECT_EQ(p.lasting_below_half, q.lasting_below_half);
+    EXPECT_EQ(p.cracks_without_height, q.cracks_without_height);
+    EXPECT_EQ(p.stable_without_height, q.stable_without_height);
+    EXPECT_EQ(p.lasting_without_height, q.lasting_without_height);
     EXPECT_EQ(p.lasting_crack_counts, q.lasting_crack_counts);
     EXPECT_EQ(p.psd_runs, q.psd_runs);
     EXPECT_EQ(p.psd_alpha_valid, q.psd_alpha_valid);
@@ -206,6 +213,30 @@ TEST(Summarize, FailedRunsAreCountedAndContributeNothingElse) {
   EXPECT_DOUBLE_EQ(p.cumulative_cpu_seconds[0], 10.0);
 }
 
+// Runs that target_standard_error left out of the file were computed all the same: their CPU
+// is in cpu_seconds (what was spent), not in kept_cpu_seconds or any statistic.
+TEST(Summarize, CpuOfRunsLeftOutBeyondATargetIsSpentToo) {
+  const std::vector<RunResult> runs{fall_run(0.8, 2.0, 2.0), fall_run(0.9, 2.0, 3.0)};
+  const std::vector<double> left_out{4.5, 0.5};
+  const EnsembleSummary e = summarize(records(runs), one_point, {}, left_out);
+  EXPECT_EQ(e.runs, 2);
+  EXPECT_EQ(e.left_out_runs, 2);
+  EXPECT_DOUBLE_EQ(e.kept_cpu_seconds, 5.0);
+  EXPECT_DOUBLE_EQ(e.cpu_seconds, 10.0);
+  EXPECT_EQ(e.points[0].runs, 2);
+  EXPECT_EQ(e.points[0].cumulative_cpu_seconds, std::vector<double>{5.0});
+  const std::string text = format_summary(e);
+  EXPECT_NE(text.find("runs: 2 (0 failed), CPU 5.0 s; "), std::string::npos) << text;
+  EXPECT_NE(text.find("\nruns left out beyond their point's target: 2 (5.0 CPU s); CPU spent in "
+                      "all 10.0 s\n"),
+            std::string::npos) << text;
+  // Without runs left out the two agree, and the text has no such line.
+  const EnsembleSummary all = summarize(records(runs), one_point);
+  EXPECT_EQ(all.left_out_runs, 0);
+  EXPECT_EQ(all.cpu_seconds, all.kept_cpu_seconds);
+  EXPECT_EQ(format_summary(all).find("left out beyond"), std::string::npos);
+}
+
 TEST(Summarize, CrackHeightsLandInTheirBinsAndDensitiesIntegrateToOne) {
   std::vector<RunResult> runs(3, fall_run(0.8, 2.0));
   // The first crack of run 0 is the earliest one, not the first listed.
@@ -270,6 +301,47 @@ TEST(Summarize, FractionOfStableCracksBelowHalfHeight) {
   EXPECT_DOUBLE_EQ(p.fraction_stable_below_half, 0.5);
 }
 
+// A crack without a height (NaN) is neither below nor above h0/2: it is counted apart and is
+// in no fraction's denominator and no histogram.
+TEST(Summarize, CracksWithoutAHeightAreInNoFractionOrHistogram) {
+  const double nan = std::nan("");
+  std::vector<RunResult> runs(2, fall_run(0.8, 2.0));
+  runs[0].cracks = {crack(0.1, true, 0.02), crack(nan, true, 0.03), crack(0.7, true, 0.04)};
+  runs[1].cracks = {crack(nan, false, 0.01), crack(0.3, true, 0.02), crack(0.6, false, 0.03)};
+  runs[0].cracks[1].lasting = runs[1].cracks[1].lasting = runs[1].cracks[2].lasting = true;
+  SummaryOptions o;
+  o.histogram_bins = 5;
+  const EnsembleSummary e = summarize(records(runs), one_point, o);
+  const PointSummary& p = e.points[0];
+  EXPECT_EQ(p.cracks_total, 6);
+  EXPECT_EQ(p.cracks_without_height, 2);
+  EXPECT_EQ(p.stable_cracks, 4);
+  EXPECT_EQ(p.stable_without_height, 1);
+  EXPECT_EQ(p.stable_below_half, 2);                      // 0.1 and 0.3
+  EXPECT_DOUBLE_EQ(p.fraction_stable_below_half, 2.0 / 3.0);  // of the 3 with a height
+  EXPECT_EQ(p.lasting_cracks, 3);
+  EXPECT_EQ(p.lasting_without_height, 1);
+  EXPECT_EQ(p.lasting_below_half, 1);
+  EXPECT_EQ(p.stable_crack_counts, (std::vector<int64_t>{1, 1, 0, 1, 0}));
+  EXPECT_NEAR(p.stable_crack_density[0], 1.0 / (3 * 0.2), 1e-12);
+  EXPECT_EQ(p.lasting_crack_counts, (std::vector<int64_t>{0, 1, 0, 1, 0}));
+  EXPECT_EQ(p.first_crack_counts, (std::vector<int64_t>{1, 0, 0, 0, 0}));  // run 1's has none
+  EXPECT_NEAR(p.first_crack_density[0], 1.0 / 0.2, 1e-12);
+
+  const std::string text = format_summary(e);
+  EXPECT_NE(text.find(" 2/3 "), std::string::npos) << text;
+  EXPECT_NE(text.find("\n  geometry.layers=80: cracks without a height 2 (stable 1, lasting 1) "
+                      "left out\n"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("; cracks 6, lasting 3 (1 below h0/2, 1 without a height)\n"),
+            std::string::npos) << text;
+
+  // No stable crack with a height: the fraction is undefined, not 0.
+  runs[0].cracks = {crack(nan, true)};
+  runs[1].cracks.clear();
+  EXPECT_TRUE(std::isnan(summarize(records(runs), one_point).points[0].fraction_stable_below_half));
+}
+
 TEST(Summarize, SinusoidalPressurePeaksAtItsFrequencyAndRunsAverage) {
   const size_t n = 256;
   const double dt = 1e-3, f0 = 32.0 / (double(n) * dt);  // bin 32, 125 Hz
@@ -297,6 +369,19 @@ TEST(Summarize, SinusoidalPressurePeaksAtItsFrequencyAndRunsAverage) {
   EXPECT_NEAR(integral, 2.5, 0.01 * 2.5);
   EXPECT_DOUBLE_EQ(p.psd_fit_f_min, 2.0 * p.psd_frequency[1]);
   EXPECT_DOUBLE_EQ(p.psd_fit_f_max, 0.25 * 500.0);
+}
+
+// A single run's spectrum is the mean, and its error is unknown (NaN), not 0.
+TEST(Summarize, OneRunsSpectrumHasNoStandardError) {
+  std::vector<RunResult> runs{fall_run(0.8, 2.0)};
+  runs[0].pressure.series_dt = 1e-3;
+  runs[0].pressure.total_series = sinusoid(1024, 1e-3, 2.0, 125.0);
+  const PointSummary p = summarize(records(runs), one_point).points[0];
+  EXPECT_EQ(p.psd_runs, 1);
+  EXPECT_EQ(p.psd_mean, WelchEstimator(256, 1e-3).estimate(runs[0].pressure.total_series).power);
+  ASSERT_EQ(p.psd_stderr.size(), 129u);
+  EXPECT_TRUE(std::all_of(p.psd_stderr.begin(), p.psd_stderr.end(),
+                          [](double e) { return std::isnan(e); }));
 }
 
 TEST(Summarize, BrownNoiseGivesSlopeNearTwo) {
@@ -392,6 +477,62 @@ TEST(Summarize, AspectRatioFitRecoversKMuW) {
     EXPECT_NEAR(p.K_mu_w_mean, 0.12, 2e-4) << p.label;
 }
 
+// A point with a single run has no standard error: it is left out of the weighted fit, which
+// the other points make as if it were not there, instead of turning the fit to equal weights.
+TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {
+  AspectEnsemble a = aspect_ensemble({1.0, 2.0, 3.5});
+  a.results.push_back(fall_run(std::exp(-0.12 * 5.0) * 1.05, 5.0));  // one run, 5 % off the law
+  a.records.clear();  // the vector grew: its records are re-pointed
+  for (size_t i = 0; i < a.results.size(); ++i)
+    a.records.push_back({int64_t(i), int64_t(i / 3), &a.results[i]});
+  a.points.push_back({3, "S0=5, one run"});
+  const EnsembleSummary e = summarize(a.records, a.points);
+  ASSERT_TRUE(e.aspect_fit_valid);
+  EXPECT_TRUE(e.aspect_fit_weighted);
+  EXPECT_EQ(e.aspect_fit.points, 3);
+  EXPECT_EQ(e.aspect_fit_points_without_error, 1);
+  ASSERT_TRUE(std::isnan(e.points[3].gamma_stderr));
+  // By hand, over points 0-2: w = (Gamma / se)^2 (se of ln Gamma), K = -sum w S0 ln Gamma /
+  // sum w S0^2, its error 1/sqrt(sum w S0^2) widened by sqrt(chi^2 / 2) if that exceeds 1.
+  double sww = 0.0, swy = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const PointSummary& p = e.points[size_t(i)];
+    const double w = (p.gamma_mean / p.gamma_stderr) * (p.gamma_mean / p.gamma_stderr);
+    sww += w * p.S0_mean * p.S0_mean;
+    swy += w * p.S0_mean * std::log(p.gamma_mean);
+  }
+  const double k = -swy / sww;
+  double chi2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const PointSummary& p = e.points[size_t(i)];
+    const double w = (p.gamma_mean / p.gamma_stderr) * (p.gamma_mean / p.gamma_stderr);
+    const double r = std::log(p.gamma_mean) + p.S0_mean * k;
+    chi2 += w * r * r;
+  }
+  EXPECT_NEAR(e.aspect_fit.K_mu_w, k, 1e-15);
+  EXPECT_NEAR(e.aspect_fit.K_mu_w_stderr, std::sqrt(std::max(1.0, chi2 / 2) / sww), 1e-15);
+  EXPECT_NEAR(e.aspect_fit.K_mu_w, 0.12, 1e-5);  // the 5 % outlier would pull it to 0.114
+
+  // Only one point with an error: nothing to weight by, every point with equal weights.
+  std::vector<RunResult> single{fall_run(std::exp(-0.12), 1.0), fall_run(std::exp(-0.24) * 1.02, 2.0),
+                                fall_run(std::exp(-0.36) * 1.01, 3.0),
+                                fall_run(std::exp(-0.36) * 0.99, 3.0)};
+  const std::vector<RunRecord> rec{{0, 0, &single[0]}, {1, 1, &single[1]}, {2, 2, &single[2]},
+                                   {3, 2, &single[3]}};
+  const std::vector<PointInfo> pts{{0, "S0=1"}, {1, "S0=2"}, {2, "S0=3"}};
+  const EnsembleSummary u = summarize(rec, pts);
+  ASSERT_TRUE(u.aspect_fit_valid);
+  EXPECT_FALSE(u.aspect_fit_weighted);
+  EXPECT_EQ(u.aspect_fit.points, 3);
+  EXPECT_EQ(u.aspect_fit_points_without_error, 0);
+  // Equal weights: K = -sum S0 ln Gamma / sum S0^2 over the three means (point 1 is 2 % off
+  // the law, so this is not what point 2 alone would give).
+  double sy = 0.0;
+  for (int i = 0; i < 3; ++i) sy += double(i + 1) * std::log(u.points[size_t(i)].gamma_mean);
+  EXPECT_NEAR(u.aspect_fit.K_mu_w, -sy / 14.0, 1e-15);
+  EXPECT_GT(std::abs(u.aspect_fit.K_mu_w - 0.12), 1e-3);
+}
+
 TEST(Summarize, AspectRatioFitNeedsDistinctAspectRatios) {
   const AspectEnsemble one = aspect_ensemble({2.0});
   EXPECT_FALSE(summarize(one.records, one.points).aspect_fit_valid);
@@ -469,10 +610,14 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
     }
   }
   storage.assign(1, fall_run(std::exp(-0.12 * 5.0), 5.0));
+  storage[0].pressure.series_dt = 1e-3;  // one spectrum: NaN psd_stderr
+  storage[0].pressure.total_series = sinusoid(512, 1e-3, 1.0, 90.0);
+  storage[0].cracks = {crack(std::nan(""), true)};  // a crack without a height
   a.records.push_back({int64_t(a.results.size()), 7, &storage[0]});  // one run: NaN stderr
   a.points.push_back({7, "a point with a long label that the terminal table will shorten"});
   a.points.push_back({12345, "empty"});  // five digits, no runs
-  return summarize(a.records, a.points);
+  const std::vector<double> left_out_cpu{1.5};  // a run a target left out
+  return summarize(a.records, a.points, {}, left_out_cpu);
 }
 
 TEST_F(SummaryFile, WriteReadRoundTrip) {
@@ -481,6 +626,10 @@ TEST_F(SummaryFile, WriteReadRoundTrip) {
   const EnsembleSummary s = rich_summary(storage, a);
   ASSERT_EQ(s.points.size(), 5u);
   ASSERT_GT(s.points[0].psd_runs, 0);
+  // The NaN errors of a single run's spectrum go through HDF5 as NaN (same() below).
+  ASSERT_EQ(s.points[3].psd_runs, 1);
+  ASSERT_FALSE(s.points[3].psd_stderr.empty());
+  ASSERT_TRUE(std::isnan(s.points[3].psd_stderr[1]));
   {
     h5::File f = h5::File::create(path("s.h5"));
     h5::Group g = f.root().create_group("summary");
@@ -537,8 +686,16 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
     return !p.gamma_stderr_history.empty();
   });
   EXPECT_GT(with_history, 0);
-  // header, points, fit, one error-against-CPU-time line per point with a history, totals
-  EXPECT_EQ(lines, 1 + 5 + 1 + with_history + 1);
+  // header, points, one line for the point with a crack without a height, fit, the point the
+  // weighted fit left out, one error-against-CPU-time line per point with a history, totals
+  // and the CPU of the run a target left out
+  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + 1 + 1);
+  EXPECT_NE(text.find("K mu_w = 0.1200 +- 0.0000 over 3 points, weighted\n  left out of it: 1 "
+                      "points without a standard error of Gamma (e.g. one run)\n"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("\n  a point with a long label...: cracks without a height 1 (stable 1, "
+                      "lasting 0) left out\n"),
+            std::string::npos) << text;
   char error_line[64];
   std::snprintf(error_line, sizeof error_line, "-> %.2g after", s.points[0].gamma_stderr_history.back());
   EXPECT_NE(text.find(error_line), std::string::npos);
@@ -550,7 +707,10 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   EXPECT_NE(text.find(gamma), std::string::npos);
   EXPECT_NE(text.find("a point with a long label..."), std::string::npos);
   EXPECT_NE(text.find("K mu_w = 0.1200"), std::string::npos);
-  EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 9, lasting 5 (3 below h0/2)\n"),
+  EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 10, lasting 5 (3 below h0/2)\n"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("\nruns left out beyond their point's target: 1 (1.5 CPU s); CPU spent in "
+                      "all 11.5 s\n"),
             std::string::npos) << text;
   size_t start = 0, widest = 0;
   for (size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)

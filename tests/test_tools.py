@@ -6,7 +6,7 @@ Each user error (a missing file, a directory, a file that is not HDF5, a fallens
 other kind, a plain HDF5 file, an unwritable output, a missing python module) must give exit
 status 2, exactly one line on stderr naming the file and the reason, no traceback, and leave no
 output file behind; a failed run, an empty ensemble and an ensemble whose runs all failed must
-say so when the figures are skipped. MAKE_SAMPLE_RUN_FILE (tests/make_sample_run_file.cpp)
+say so when the figures are skipped; a point with a single run (NaN standard errors) is drawn. MAKE_SAMPLE_RUN_FILE (tests/make_sample_run_file.cpp)
 writes the run files; the ensemble files are small synthetic ones with the groups the tools look
 at. Exit status 77 (ctest: skipped) if h5py, numpy or matplotlib is missing.
 """
@@ -52,6 +52,60 @@ def write_ensemble(path, runs, failed):
         s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = runs, failed, 0
 
 
+def write_summary_points(path):
+    """An ensemble file whose /summary has three points as fallens writes them: point 0 with
+    three runs, point 1 with two (its error history has one entry, after the second run), point 2
+    with a single run, whose standard errors (gamma_stderr, psd_stderr) are NaN, whose error
+    history is empty and which the weighted aspect-ratio fit leaves out."""
+    nan = float("nan")
+    f_axis = np.arange(9) * 10.0
+    with h5py.File(path, "w") as f:
+        f.attrs["creator"] = "fallens"
+        g = f.create_group("runs")
+        for i, point in enumerate((0, 0, 0, 1, 1, 2)):
+            r = g.create_group(f"{i:06d}")
+            r.attrs["status"], r.attrs["point"] = "ok", point
+        s = f.create_group("summary")
+        s.attrs["runs"], s.attrs["failed_runs"], s.attrs["point_count"] = 6, 0, 3
+        s.attrs["aspect_fit_valid"], s.attrs["aspect_fit_weighted"] = 1, 1
+        s.attrs["aspect_fit_points"], s.attrs["aspect_fit_points_without_error"] = 2, 1
+        s.attrs["aspect_fit_K_mu_w"], s.attrs["aspect_fit_K_mu_w_stderr"] = 0.12, 0.01
+        for point, runs, se, history in ((0, 3, 0.002, [0.003, 0.002]),
+                                         (1, 2, 0.003, [0.003]), (2, 1, nan, [])):
+            p = s.create_group(f"points/{point:04d}")
+            p.attrs.update(point=point, label=f"S0={1 + point}", runs=runs, ok_runs=runs,
+                           psd_runs=runs, psd_alpha_valid=0, gamma_mean=0.9 - 0.1 * point,
+                           gamma_stderr=se, S0_mean=1.0 + point,
+                           fraction_stable_below_half=1.0)
+            p["histogram_edges"] = np.linspace(0.0, 1.0, 3)
+            for kind in ("first", "stable", "lasting"):
+                p[f"{kind}_crack_counts"] = np.array([1, 0], np.int64)
+                p[f"{kind}_crack_density"] = np.array([2.0, 0.0])
+            p["psd_frequency"], p["psd_mean"] = f_axis, 1.0 / (1.0 + f_axis)
+            p["psd_stderr"] = 0.1 / (1.0 + f_axis) if runs > 1 else np.full(9, nan)
+            p["gamma_stderr_history"] = np.array(history, float)
+            p["cumulative_cpu_seconds"] = np.array([2.0, 3.0][:len(history)])
+
+
+def write_cracks(path, runs):
+    """An ensemble file whose ok runs hold the given cracks, each a tuple (t_open,
+    relative_height, mass_below, stable, t_close, lasting), with a two-sample width series."""
+    with h5py.File(path, "w") as f:
+        for i, cs in enumerate(runs):
+            r = f.create_group(f"runs/{i:06d}")
+            r.attrs["status"], r.attrs["point"] = "ok", 0
+            r["scene"] = "diameter: 1.5e-3\n"
+            g = r.create_group("cracks")
+            for k, name in enumerate(("t_open", "relative_height", "mass_below")):
+                g[name] = np.array([c[k] for c in cs], float)
+            g["t_close"] = np.array([c[4] for c in cs], float)
+            for k, name in ((3, "stable"), (5, "lasting")):
+                g[name] = np.array([c[k] for c in cs], np.int64)
+            g["predicted_stable"] = np.array([c[2] < 0.5 for c in cs], np.int64)
+            g["series_start"] = np.arange(0, 2 * len(cs) + 1, 2, dtype=np.int64)
+            g["series_width"] = np.full(2 * len(cs), 1e-4)
+
+
 class Tools(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -68,6 +122,8 @@ class Tools(unittest.TestCase):
         write_ensemble(cls.empty, 0, 0)
         cls.all_failed = os.path.join(d, "all-failed.h5")
         write_ensemble(cls.all_failed, 2, 2)
+        cls.single_run_point = os.path.join(d, "single-run-point.h5")
+        write_summary_points(cls.single_run_point)
         cls.text = os.path.join(d, "text.h5")
         with open(cls.text, "w") as f:
             f.write("hello\n")
@@ -184,6 +240,36 @@ class Tools(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertEqual(r.stdout, "".join(f"skipped {n}: {why}\n" for n in FIGURES))
 
+    def test_plot_ensemble_single_run_point(self):
+        # A point with one run has NaN standard errors and no error history: every figure is
+        # drawn, without a warning, and the spectrum of that point has no error band.
+        out = os.path.join(self.d, "single-run-figures")
+        r = tool("plot_ensemble.py", self.single_run_point, "-o", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stderr, "")
+        self.assertEqual(r.stdout, "".join(os.path.join(out, n) + "\n" for n in FIGURES))
+        sys.path.insert(0, TOOLS)
+        try:
+            import plot_ensemble
+        finally:
+            sys.path.remove(TOOLS)
+        _, points = plot_ensemble.read_summary(self.single_run_point)
+        fig = plot_ensemble.fig_psd(points)
+        ax = fig.axes[0]
+        self.assertEqual([t.get_text() for t in ax.get_legend().get_texts()],
+                         ["S0=1 (3 runs)", "S0=2 (2 runs)", "S0=3 (1 run), no error band"])
+        self.assertEqual(len(ax.collections), 2)    # the bands of the points with 2 runs or more
+        top, _ = plot_ensemble.read_summary(self.single_run_point)
+        ax = plot_ensemble.fig_gamma0(points, top).axes[0]
+        self.assertEqual(sorted(t.get_text() for t in ax.get_legend().get_texts()),
+                         ["exp(-S0 K mu_w), K mu_w = 0.1200 +- 0.0100, weighted",
+                          "no standard error: left out of the fit", "simulations"])
+        # The error history starts at the second run: one point for point 1, none for point 2.
+        histories = [p for p in points if plot_ensemble.has_history(p)]
+        self.assertEqual([p["point"] for p in histories], [0, 1])
+        ax = plot_ensemble.fig_error_vs_cpu(histories).axes[0]
+        self.assertEqual([len(line.get_xdata()) for line in ax.get_lines()[::2]], [2, 1])
+
     def test_plot_ensemble_unwritable_outdir(self):
         self.assertError(tool("plot_ensemble.py", self.empty, "-o", self.text),
                          f"plot_ensemble.py: cannot write to {self.text}: it exists and is not "
@@ -270,6 +356,35 @@ class Tools(unittest.TestCase):
                     dst.write(src.read())
             self.assertError(tool("validation_report.py", d),
                              "validation_report.py: " + why.format(os.path.join(d, names[0])))
+
+    def test_validation_report_fractions_leave_out_cracks_without_a_height(self):
+        # A crack with a NaN relative height is neither below nor above h0/2: it is counted as
+        # without_height and sits in no denominator. Run 0's first crack is such a one.
+        nan = float("nan")
+        path = os.path.join(self.d, "nan-heights.h5")
+        write_cracks(path, [[(0.01, nan, nan, 1, -1.0, 1), (0.02, 0.3, 0.25, 1, 0.03, 1),
+                             (0.03, 0.7, 0.7, 0, 0.035, 0)],
+                            [(0.01, 0.2, 0.2, 1, 0.02, 1), (0.02, 0.8, 0.8, 1, -1.0, 1)]])
+        sys.path.insert(0, TOOLS)
+        try:
+            import validation_report as vr
+        finally:
+            sys.path.remove(TOOLS)
+        with h5py.File(path, "r") as f:
+            c = vr.claim_cracks(f)
+            lasting = vr.lasting_cracks(list(vr.runs(f)))
+        self.assertEqual((c["cracks"], c["without_height"], c["runs_with_crack"]), (5, 1, 2))
+        self.assertEqual((c["first_below_half"], c["first_below_half_count"]), (1.0, 1))  # 1 of 1
+        self.assertEqual(c["first_below_half_z"], 1.0)          # (1 - 1/2) / sqrt(1/4)
+        self.assertEqual(c["stable"], 4)
+        self.assertEqual(c["stable_below_half"], 2 / 3)         # 0.3, 0.2 of 0.3, 0.2, 0.8
+        self.assertEqual(c["below_half"], 2)
+        self.assertAlmostEqual(c["median_height"], 0.5, places=15)       # of 0.2, 0.3, 0.7, 0.8
+        self.assertAlmostEqual(c["median_mass_below"], 0.475, places=15)  # of 0.2, 0.25, 0.7, 0.8
+        self.assertEqual((lasting["lasting"], lasting["without_height"], lasting["below_half"]),
+                         (4, 1, 2))
+        self.assertAlmostEqual(lasting["below_half_z"], 0.5 / 0.75 ** 0.5, places=15)
+        self.assertEqual(lasting["heights"], [0.2, 0.3, 0.8])
 
     def test_validation_report_without_h5py(self):
         r = tool("validation_report.py", self.d, pythonpath=os.path.join(self.d, "no-h5py"))

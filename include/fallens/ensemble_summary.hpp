@@ -55,30 +55,36 @@ struct PointSummary {
   double S0_mean = 0.0;
 
   // Cracks of ok runs. stable_below_half counts stable cracks with relative_height < 1/2; the
-  // paper predicts all stable cracks there. fraction = stable_below_half / stable_cracks, NaN
-  // when there is no stable crack.
+  // paper predicts all stable cracks there. A crack whose relative_height is NaN (a file that
+  // does not hold it) cannot be placed: it counts in cracks_total and stable_cracks, and in
+  // cracks_without_height and stable_without_height, but in no histogram and no fraction.
+  // fraction = stable_below_half / (stable_cracks - stable_without_height), NaN when no stable
+  // crack has a height.
   int64_t cracks_total = 0, stable_cracks = 0, stable_below_half = 0;
   double fraction_stable_below_half = 0.0;
+  int64_t cracks_without_height = 0, stable_without_height = 0;
   // Lasting cracks (Crack::lasting, open 0.4 sqrt(d/g) or more), and those below h0/2: the
   // cracks a camera would see, not the gaps that rattle open for an analysis or two.
-  int64_t lasting_cracks = 0, lasting_below_half = 0;
+  // lasting_below_half is out of lasting_cracks - lasting_without_height.
+  int64_t lasting_cracks = 0, lasting_below_half = 0, lasting_without_height = 0;
 
   // Histograms of relative_height on histogram_bins equal bins over [0, 1]: bin k holds
   // edges[k] <= x < edges[k+1], the last bin also x = 1. Heights outside [0, 1] (the pile has
   // dilated, or the gap centre sits below the lowest row, by the time a crack is seen) count in
-  // the edge bins so every crack is counted; NaN heights are not counted. "First" is the crack
-  // of each run with the smallest t_open (the first in the list on a tie); "stable" is every
-  // stable crack, "lasting" every lasting crack. density = counts / (total counted * bin
-  // width), so it integrates to 1; all zeros when nothing was counted.
+  // the edge bins so every crack with a height is counted; NaN heights are not counted, in the
+  // counts or in the densities' totals. "First" is the crack of each run with the smallest
+  // t_open (the first in the list on a tie; a run whose first crack has no height adds none);
+  // "stable" is every stable crack, "lasting" every lasting crack. density = counts / (total
+  // counted * bin width), so it integrates to 1; all zeros when nothing was counted.
   std::vector<double> histogram_edges;
   std::vector<int64_t> first_crack_counts, stable_crack_counts, lasting_crack_counts;
   std::vector<double> first_crack_density, stable_crack_density, lasting_crack_density;
 
   // Welch PSD of pressure.total_series, (N/m)^2/Hz, of every ok run with at least welch_segment
   // samples (psd_runs of them), averaged bin by bin; psd_stderr is the standard error of that
-  // mean (0 for a single run). All empty when psd_runs = 0. psd_alpha is the slope of the mean
-  // spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max] (Hz, from the options);
-  // NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
+  // mean (NaN for a single run, as standard_error()). All empty when psd_runs = 0. psd_alpha is
+  // the slope of the mean spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max]
+  // (Hz, from the options); NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
   std::vector<double> psd_frequency, psd_mean, psd_stderr;
   int64_t psd_runs = 0;
   double psd_alpha = 0.0, psd_alpha_stderr = 0.0;
@@ -88,33 +94,47 @@ struct PointSummary {
   // Error against cost: entry j is taken when the (j+2)-th run with a finite gamma (index order)
   // is done. gamma_stderr_history[j] is the standard error of gamma over those j+2 runs, and
   // cumulative_cpu_seconds[j] the CPU seconds of every run of the point up to and including that
-  // one, failed runs too, since their time was spent as well. The last entry is gamma_stderr.
+  // one, failed runs too, since their time was spent as well (runs a target left out come after
+  // the point's last kept run and are in none). The last entry is gamma_stderr.
   std::vector<double> cumulative_cpu_seconds, gamma_stderr_history;
 };
 
 struct EnsembleSummary {
   std::vector<PointSummary> points;  // ascending point id
-  // K mu_w by fit_K_mu_w_across_aspect_ratios() of (S0_mean, gamma_mean) over the points with
-  // finite gamma_mean > 0 and finite S0_mean, weighted by gamma_stderr when every such point has
-  // one (equal weights otherwise). Valid only with at least 2 such points whose S0 values are
-  // pairwise distinct: two points whose S0 differ by no more than the sum of their run-to-run
-  // standard deviations of S0 are the same aspect ratio varied in something else (friction,
-  // say), and one law through them would mix piles that need not share K mu_w. When invalid,
-  // aspect_fit is {NaN, NaN, number of usable points}.
+  // K mu_w by fit_K_mu_w_across_aspect_ratios() of (S0_mean, gamma_mean) over the usable
+  // points, those with finite gamma_mean > 0 and finite S0_mean. Valid only with at least 2
+  // usable points whose S0 values are pairwise distinct: two points whose S0 differ by no more
+  // than the sum of their run-to-run standard deviations of S0 are the same aspect ratio varied
+  // in something else (friction, say), and one law through them would mix piles that need not
+  // share K mu_w. When at least 2 usable points have a gamma_stderr > 0, the fit is weighted
+  // (aspect_fit_weighted) over those, and the usable points without one (a single run: NaN)
+  // are left out of it and counted in aspect_fit_points_without_error; with fewer, there is
+  // nothing to weight by and the fit takes every usable point with equal weights.
+  // aspect_fit.points is the number of points fitted. When invalid, aspect_fit is
+  // {NaN, NaN, number of usable points}, unweighted.
   ExpFit aspect_fit{};
   bool aspect_fit_valid = false;
+  bool aspect_fit_weighted = false;
+  int64_t aspect_fit_points_without_error = 0;
   int64_t runs = 0, failed_runs = 0;
-  double cpu_seconds = 0.0;  // all runs, failed ones included
+  // Runs that were computed but are not among the runs summarised: target_standard_error left
+  // them out (they ran beyond the count their point's pilot fixed, in flight when it fell, or in
+  // a shard). They count here and in cpu_seconds, nowhere else.
+  int64_t left_out_runs = 0;
+  double cpu_seconds = 0.0;       // the CPU spent: every run, failed and left-out ones included
+  double kept_cpu_seconds = 0.0;  // that of the runs summarised alone (failed ones included)
 };
 
 // Runs are taken in ascending index whatever order they are passed in, so the result depends on
-// the set of runs only. Throws std::invalid_argument for a null result, a repeated run index or
-// point id, a run whose point is not in `points`, a run with a pressure series of at least
-// welch_segment samples but no positive series_dt, runs of one point with different series_dt
-// (their spectra have no common frequency axis), and invalid Welch options. Points without runs
-// appear with runs = 0 and NaN statistics.
+// the set of runs only. left_out_cpu_seconds holds the CPU seconds of each run that was
+// computed but left out of `runs` (left_out_runs, cpu_seconds). Throws std::invalid_argument
+// for a null result, a repeated run index or point id, a run whose point is not in `points`, a
+// run with a pressure series of at least welch_segment samples but no positive series_dt, runs
+// of one point with different series_dt (their spectra have no common frequency axis), and
+// invalid Welch options. Points without runs appear with runs = 0 and NaN statistics.
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
-                          const SummaryOptions& options = {});
+                          const SummaryOptions& options = {},
+                          std::span<const double> left_out_cpu_seconds = {});
 
 // Sample standard deviation (n - 1) over sqrt(n); NaN for fewer than 2 values.
 double standard_error(std::span<const double> values);
