@@ -51,7 +51,7 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       shell_half_width_(kShellHalfWidth * sigma_),
       list_sigma_(sigma_ * (1.0 + 1e-9)),
       neighbours_(static_cast<int32_t>(initial.size())),
-      queue_(static_cast<int32_t>(initial.size())) {
+      queue_(static_cast<int32_t>(initial.size()), static_cast<int32_t>(initial.size()) >= kFileLate) {
   static_assert(sizeof(Body) == 64 && alignof(Body) == 64, "a particle record fills one cache line");
   static_assert(offsetof(Body, x) == 0 && offsetof(Body, y) == 8 && offsetof(Body, vx) == 16 &&
                     offsetof(Body, vy) == 24 && offsetof(Body, t) == 32,
@@ -88,7 +88,7 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
                                   std::to_string(kNeighbourSlots) + " neighbours");
   }
   block_size_ = std::max<int64_t>(10000, 10 * static_cast<int64_t>(n));
-  prefetch_ = n >= 20000;  // beyond the caches (a speed hint, no effect on results)
+  prefetch_ = n >= kPrefetch;
   block_start_time_ = now_;
   // Relaxation (paper II B 3): elastic and frictionless everywhere, on the piston.
   relaxing_ = now_ < 0.0;

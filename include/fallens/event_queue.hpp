@@ -4,9 +4,11 @@
 // base time; an event's bucket is k = floor((t - base) / w), a non-decreasing function of t.
 //   * events with k <= cur (the bucket being drained) sit in a small binary heap ordered by
 //     (time, id): the earliest is its root;
-//   * events with cur < k < cur + nb sit unsorted in singly linked lists of entries, one list
-//     per bucket (slot k mod nb), O(1) to insert;
-//   * later events sit in an overflow list, redistributed every nb buckets.
+//   * events with cur < k < cur + nb sit unsorted in singly linked lists of entries, two per
+//     bucket (slot k mod nb; even ids in one, odd in the other), O(1) to insert. Two, because
+//     in large systems each entry is a cache miss, and reading a bucket ahead of its turn is a
+//     chain of them (about 20): two chains walked side by side halve its length;
+//   * later events sit in two overflow lists, redistributed every nb buckets.
 // Because k is monotonic in t, every event in the heap is strictly earlier than every event
 // outside it, so the root is the global (time, id) minimum: the order of events is a function
 // of the state alone and does not depend on the bucket width, which only sets the speed. The
@@ -48,10 +50,14 @@ class EventQueue {
     Payload what{};
   };
 
-  explicit EventQueue(int32_t n) : events_(static_cast<size_t>(std::max(n, 0))) {
+  // `defer_filings`: each list filing is made a few filings late, its list head fetched in
+  // the meantime (file_late): for systems whose list heads are beyond the caches. The order of
+  // events is the same either way.
+  explicit EventQueue(int32_t n, bool defer_filings = false)
+      : events_(static_cast<size_t>(std::max(n, 0))), defer_filings_(defer_filings) {
     nb_ = 64;
     while (nb_ < static_cast<int64_t>(n) / 2) nb_ <<= 1;
-    heads_.assign(static_cast<size_t>(nb_) + 1, -1);  // the last list is the overflow
+    heads_.assign(kChains * (static_cast<size_t>(nb_) + 1), -1);  // the last lists are the overflow
     heap_.reserve(64);
     entries_.reserve(static_cast<size_t>(entry_limit()) + 1);  // all it will ever hold
   }
@@ -62,10 +68,10 @@ class EventQueue {
     events_[id] = Event{time, what};
     pending_ += static_cast<int64_t>(time < kNever) - static_cast<int64_t>(old < kNever);
     if (!built_ || !(time < kNever)) return;
-    place(id, time);
+    place(id, time, defer_filings_);
     // Entries of ids that moved on wait for their bucket; refiling from scratch bounds them
     // (to two per id: more than the size series leaves, fewer than a falling pile would).
-    if (filed_ > entry_limit())
+    if (filed_ + filings_ > entry_limit())
       rebucket(base_ + static_cast<double>(cur_) * width_, width_);
   }
 
@@ -108,27 +114,34 @@ class EventQueue {
   [[nodiscard]] uint32_t drained_buckets() const { return drained_; }
   [[nodiscard]] int32_t current_count() const { return static_cast<int32_t>(heap_.size()); }
   [[nodiscard]] int32_t current_id(int32_t k) const { return heap_[k].id; }
-  // Walks the next bucket's list one step per call, prefetching the entry after and the event
-  // of the entry's id, so that the bucket is in cache when it starts draining (a linked list is
-  // otherwise one dependent cache miss per event in large systems); calls spaced by some work
-  // find each entry arrived. A hint only: it never changes the queue.
+  // Walks the next bucket's lists one step per call, its two chains in turn, prefetching the
+  // entry after and the event of the entry's id, so that the bucket is in cache when it starts
+  // draining (a linked list is otherwise one dependent cache miss per entry in large systems);
+  // calls spaced by some work find each entry arrived. A hint only: it never changes the queue.
   // Returns the id of the entry it stepped over, or -1, so the owner can fetch that id's data too.
   int32_t prefetch_next_bucket() {
     if (!built_) return -1;
-    if (walk_bucket_ <= cur_ || (walker_ < 0 && walk_bucket_ < cur_ + kWalkAhead)) {
+    if (walk_bucket_ <= cur_ || (!walking_ && walk_bucket_ < cur_ + kWalkAhead)) {
       // Start on the next bucket or, with it walked, go on to the one after: a bucket holds
       // about 20 entries, current and left behind, and the walk has about 25 steps per bucket,
       // so a busy bucket borrows the steps a quiet one left over.
       walk_bucket_ = walk_bucket_ <= cur_ ? cur_ + 1 : walk_bucket_ + 1;
-      walker_ = heads_[walk_bucket_ & (nb_ - 1)];
-      if (walker_ >= 0) __builtin_prefetch(&entries_[walker_]);
+      for (int c = 0; c < kChains; ++c) {
+        walkers_[c] = heads_[head_index(walk_bucket_ & (nb_ - 1), c)];
+        if (walkers_[c] >= 0) __builtin_prefetch(&entries_[walkers_[c]]);
+      }
+      walking_ = walkers_[0] >= 0 || walkers_[1] >= 0;
       return -1;
     }
-    if (walker_ < 0) return -1;
-    const Entry& e = entries_[walker_];
+    if (!walking_) return -1;
+    int c = next_chain_;
+    if (walkers_[c] < 0) c ^= 1;
+    next_chain_ = c ^ 1;
+    const Entry& e = entries_[walkers_[c]];
     __builtin_prefetch(&events_[e.id]);
-    walker_ = e.next;
-    if (walker_ >= 0) __builtin_prefetch(&entries_[walker_]);
+    walkers_[c] = e.next;
+    if (walkers_[c] >= 0) __builtin_prefetch(&entries_[walkers_[c]]);
+    walking_ = walkers_[0] >= 0 || walkers_[1] >= 0;
     return e.id;
   }
   [[nodiscard]] size_t bytes() const {
@@ -145,6 +158,11 @@ class EventQueue {
     int32_t id;
     int32_t next;  // the next entry in its list, or in the free list; -1 ends it
   };
+  // A list head: chain `id & 1` of bucket `slot` (slot nb: the overflow).
+  static constexpr int kChains = 2;
+  [[nodiscard]] static size_t head_index(int64_t slot, int32_t id) {
+    return static_cast<size_t>(kChains * slot + (id & 1));
+  }
   struct HeapEntry {
     double time;
     int32_t id;
@@ -171,20 +189,46 @@ class EventQueue {
   }
 
   // Files an entry for `id`, whose current time is t < kNever.
-  void place(int32_t id, double t) {
+  void place(int32_t id, double t, bool late = false) {
     const double r = rel(t);
     if (r < static_cast<double>(cur_ + 1)) {
       heap_push(HeapEntry{t, id});
       ++heap_inserts_;
-    } else if (r < static_cast<double>(cur_ + nb_)) {
-      list_push(id, static_cast<int64_t>(r) & (nb_ - 1));
+      return;
+    }
+    const int64_t slot = r < static_cast<double>(cur_ + nb_) ? static_cast<int64_t>(r) & (nb_ - 1) : nb_;
+    if (late) {
+      file_late(id, slot);
     } else {
-      list_push(id, nb_);
-      ++overflow_length_;
+      list_push(id, slot);
+    }
+  }
+  // In large systems the list head is a cache miss per filing (the entry, taken from the free
+  // list, is one just released, so in cache). Filing late instead, the head is fetched when the
+  // event is filed and written kFilingDelay filings later. Nothing reads a list before its
+  // bucket is drained, and refill files the late ones first (rebucket refiles every id anyway).
+  static constexpr int kFilingDelay = 4;
+  void file_late(int32_t id, int64_t slot) {
+    if (filings_ == kFilingDelay) {
+      const Filing& oldest = filing_ring_[filing_first_];
+      list_push(oldest.id, oldest.slot);
+      filing_first_ = (filing_first_ + 1) % kFilingDelay;
+      --filings_;
+    }
+    filing_ring_[(filing_first_ + filings_) % kFilingDelay] = Filing{id, slot};
+    ++filings_;
+    __builtin_prefetch(&heads_[head_index(slot, id)], 1);
+  }
+  void flush_filings() {
+    for (; filings_ > 0; --filings_) {
+      const Filing& f = filing_ring_[filing_first_];
+      list_push(f.id, f.slot);
+      filing_first_ = (filing_first_ + 1) % kFilingDelay;
     }
   }
 
   void list_push(int32_t id, int64_t slot) {
+    if (slot == nb_) ++overflow_length_;
     int32_t e = free_;
     if (e >= 0) {
       free_ = entries_[e].next;
@@ -192,8 +236,9 @@ class EventQueue {
       e = static_cast<int32_t>(entries_.size());
       entries_.push_back({});
     }
-    entries_[e] = Entry{id, heads_[slot]};
-    heads_[slot] = e;
+    int32_t& head = heads_[head_index(slot, id)];
+    entries_[e] = Entry{id, head};
+    head = e;
     ++filed_;
   }
   void release(int32_t e) {
@@ -233,21 +278,24 @@ class EventQueue {
   // Every nb buckets: moves overflow entries whose time now falls within the calendar into
   // their buckets, and drops those whose id has moved on.
   void redistribute_overflow() {
-    int32_t e = heads_[nb_];
-    heads_[nb_] = -1;
     overflow_length_ = 0;
-    while (e >= 0) {
-      const Entry entry = entries_[e];
-      release(e);
-      const double t = events_[entry.id].time;
-      if (t < kNever && rel(t) >= static_cast<double>(cur_)) place(entry.id, t);
-      e = entry.next;
+    for (int c = 0; c < kChains; ++c) {
+      int32_t e = heads_[head_index(nb_, c)];
+      heads_[head_index(nb_, c)] = -1;
+      while (e >= 0) {
+        const Entry entry = entries_[e];
+        release(e);
+        const double t = events_[entry.id].time;
+        if (t < kNever && rel(t) >= static_cast<double>(cur_)) place(entry.id, t);
+        e = entry.next;
+      }
     }
   }
 
   // The heap ran empty: advance to the next bucket holding a pending event and move its
   // current entries into the heap.
   void refill() {
+    flush_filings();
     int64_t empty_run = 0;
     while (heap_.empty()) {
       if (pending_ == 0) return;  // nothing pending at all
@@ -265,21 +313,23 @@ class EventQueue {
       ++empty_run;
       if ((cur_ & (nb_ - 1)) == 0) redistribute_overflow();
       const int64_t slot = cur_ & (nb_ - 1);
-      int32_t e = heads_[slot];
-      heads_[slot] = -1;
       const auto k = static_cast<double>(cur_);
-      while (e >= 0) {
-        const Entry entry = entries_[e];
-        release(e);
-        const double t = events_[entry.id].time;
-        // Current only if its id's time is in this very bucket: an id whose time lies
-        // earlier is in the heap already, one whose time lies later is filed there.
-        const double r = rel(t);
-        if (r >= k && r < k + 1.0) {
-          heap_push(HeapEntry{t, entry.id});
-          ++heap_inserts_;
+      for (int c = 0; c < kChains; ++c) {
+        int32_t e = heads_[head_index(slot, c)];
+        heads_[head_index(slot, c)] = -1;
+        while (e >= 0) {
+          const Entry entry = entries_[e];
+          release(e);
+          const double t = events_[entry.id].time;
+          // Current only if its id's time is in this very bucket: an id whose time lies
+          // earlier is in the heap already, one whose time lies later is filed there.
+          const double r = rel(t);
+          if (r >= k && r < k + 1.0) {
+            heap_push(HeapEntry{t, entry.id});
+            ++heap_inserts_;
+          }
+          e = entry.next;
         }
-        e = entry.next;
       }
     }
     if (advances_ >= nb_) retune();
@@ -330,6 +380,7 @@ class EventQueue {
     std::fill(heads_.begin(), heads_.end(), -1);
     heap_.clear();
     entries_.clear();
+    filings_ = 0;  // their ids are refiled below
     free_ = -1;
     filed_ = 0;
     walk_bucket_ = -1;
@@ -353,7 +404,16 @@ class EventQueue {
   uint32_t drained_ = 0;  // wraps; compared for change only
   static constexpr int64_t kWalkAhead = 2;  // the walk reaches at most this many buckets ahead
   int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is
-  int32_t walker_ = -1;
+  int32_t walkers_[kChains] = {-1, -1};  // the next entry of each chain there, or -1
+  int next_chain_ = 0;
+  bool walking_ = false;  // some chain of the walked bucket has entries left
+  struct Filing {
+    int32_t id;
+    int64_t slot;
+  };
+  Filing filing_ring_[kFilingDelay];
+  int filing_first_ = 0, filings_ = 0;  // the filings made late: the oldest and how many
+  bool defer_filings_;
   bool built_ = false;
 };
 
