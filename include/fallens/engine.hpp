@@ -188,10 +188,10 @@ class Engine {
   double removal_speed_factor_ = 1.0;
   double block_start_time_ = 0.0;
   // Speed hints for large systems, which leave every result unchanged. From kPrefetch particles
-  // on, the engine's data (190 B a particle) outgrow the caches and the engine prefetches the
-  // coming events' data; from kFileLate on, so do the queue's list heads (8 B per two
-  // particles, 1 MB at 2e5 against a 512 kB L2), and the queue files late (paired rounds:
-  // +13 % at 1e6, -2 % at 1e5).
+  // on, the engine's data (190 B a particle) outgrow the caches: the engine prefetches the
+  // coming events' data and the queue keeps two lists per bucket; from kFileLate on, the
+  // queue's list heads (8 B per two particles, 1 MB at 2e5 against a 512 kB L2) do too, and
+  // the queue files late (paired rounds: +13 % at 1e6, -2 % at 1e5).
   static constexpr int32_t kPrefetch = 20000, kFileLate = 200000;
   bool prefetch_ = false;
   uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched

@@ -4,11 +4,11 @@
 // base time; an event's bucket is k = floor((t - base) / w), a non-decreasing function of t.
 //   * events with k <= cur (the bucket being drained) sit in a small binary heap ordered by
 //     (time, id): the earliest is its root;
-//   * events with cur < k < cur + nb sit unsorted in singly linked lists of entries, two per
-//     bucket (slot k mod nb; even ids in one, odd in the other), O(1) to insert. Two, because
-//     in large systems each entry is a cache miss, and reading a bucket ahead of its turn is a
-//     chain of them (about 20): two chains walked side by side halve its length;
-//   * later events sit in two overflow lists, redistributed every nb buckets.
+//   * events with cur < k < cur + nb sit unsorted in singly linked lists of entries, one per
+//     bucket (slot k mod nb), O(1) to insert; in large systems two (even ids in one, odd in
+//     the other), because there each entry is a cache miss and reading a bucket ahead of its
+//     turn is a chain of them (about 20): two chains walked side by side halve its length;
+//   * later events sit in an overflow list (or two), redistributed every nb buckets.
 // Because k is monotonic in t, every event in the heap is strictly earlier than every event
 // outside it, so the root is the global (time, id) minimum: the order of events is a function
 // of the state alone and does not depend on the bucket width, which only sets the speed. The
@@ -50,14 +50,19 @@ class EventQueue {
     Payload what{};
   };
 
-  // `defer_filings`: each list filing is made a few filings late, its list head fetched in
-  // the meantime (file_late): for systems whose list heads are beyond the caches. The order of
-  // events is the same either way.
-  explicit EventQueue(int32_t n, bool defer_filings = false)
-      : events_(static_cast<size_t>(std::max(n, 0))), defer_filings_(defer_filings) {
+  // Speed hints, which leave the order of events the same: `two_chains` gives each bucket two
+  // lists, for systems beyond the caches; `file_late` makes each list filing a few filings
+  // late, its list head fetched in the meantime (file_late()), for systems whose list heads
+  // are beyond the caches too.
+  struct Hints {
+    bool two_chains = false, file_late = false;
+  };
+  explicit EventQueue(int32_t n, Hints hints = {})
+      : events_(static_cast<size_t>(std::max(n, 0))), chains_(hints.two_chains ? 2 : 1),
+        defer_filings_(hints.file_late) {
     nb_ = 64;
     while (nb_ < static_cast<int64_t>(n) / 2) nb_ <<= 1;
-    heads_.assign(kChains * (static_cast<size_t>(nb_) + 1), -1);  // the last lists are the overflow
+    heads_.assign(static_cast<size_t>(chains_ * (nb_ + 1)), -1);  // the last ones are the overflow
     heap_.reserve(64);
     entries_.reserve(static_cast<size_t>(entry_limit()) + 1);  // all it will ever hold
   }
@@ -126,7 +131,7 @@ class EventQueue {
       // about 20 entries, current and left behind, and the walk has about 25 steps per bucket,
       // so a busy bucket borrows the steps a quiet one left over.
       walk_bucket_ = walk_bucket_ <= cur_ ? cur_ + 1 : walk_bucket_ + 1;
-      for (int c = 0; c < kChains; ++c) {
+      for (int c = 0; c < chains_; ++c) {
         walkers_[c] = heads_[head_index(walk_bucket_ & (nb_ - 1), c)];
         if (walkers_[c] >= 0) __builtin_prefetch(&entries_[walkers_[c]]);
       }
@@ -158,10 +163,10 @@ class EventQueue {
     int32_t id;
     int32_t next;  // the next entry in its list, or in the free list; -1 ends it
   };
-  // A list head: chain `id & 1` of bucket `slot` (slot nb: the overflow).
-  static constexpr int kChains = 2;
-  [[nodiscard]] static size_t head_index(int64_t slot, int32_t id) {
-    return static_cast<size_t>(kChains * slot + (id & 1));
+  // A list head: chain `id & (chains_ - 1)` of bucket `slot` (slot nb: the overflow).
+  static constexpr int kMaxChains = 2;
+  [[nodiscard]] size_t head_index(int64_t slot, int32_t id) const {
+    return static_cast<size_t>(chains_ * slot + (id & (chains_ - 1)));
   }
   struct HeapEntry {
     double time;
@@ -279,7 +284,7 @@ class EventQueue {
   // their buckets, and drops those whose id has moved on.
   void redistribute_overflow() {
     overflow_length_ = 0;
-    for (int c = 0; c < kChains; ++c) {
+    for (int c = 0; c < chains_; ++c) {
       int32_t e = heads_[head_index(nb_, c)];
       heads_[head_index(nb_, c)] = -1;
       while (e >= 0) {
@@ -314,7 +319,7 @@ class EventQueue {
       if ((cur_ & (nb_ - 1)) == 0) redistribute_overflow();
       const int64_t slot = cur_ & (nb_ - 1);
       const auto k = static_cast<double>(cur_);
-      for (int c = 0; c < kChains; ++c) {
+      for (int c = 0; c < chains_; ++c) {
         int32_t e = heads_[head_index(slot, c)];
         heads_[head_index(slot, c)] = -1;
         while (e >= 0) {
@@ -404,7 +409,7 @@ class EventQueue {
   uint32_t drained_ = 0;  // wraps; compared for change only
   static constexpr int64_t kWalkAhead = 2;  // the walk reaches at most this many buckets ahead
   int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is
-  int32_t walkers_[kChains] = {-1, -1};  // the next entry of each chain there, or -1
+  int32_t walkers_[kMaxChains] = {-1, -1};  // the next entry of each chain there, or -1
   int next_chain_ = 0;
   bool walking_ = false;  // some chain of the walked bucket has entries left
   struct Filing {
@@ -413,6 +418,7 @@ class EventQueue {
   };
   Filing filing_ring_[kFilingDelay];
   int filing_first_ = 0, filings_ = 0;  // the filings made late: the oldest and how many
+  int chains_;  // lists per bucket, 1 or 2
   bool defer_filings_;
   bool built_ = false;
 };
