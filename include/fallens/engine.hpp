@@ -188,11 +188,11 @@ class Engine {
   double removal_speed_factor_ = 1.0;
   double block_start_time_ = 0.0;
   // Speed hints for large systems, which leave every result unchanged. From kPrefetch particles
-  // on, the engine's data (190 B a particle) outgrow the caches: the engine prefetches the
-  // coming events' data and the queue keeps two lists per bucket; from kFileLate on, the
-  // queue's list heads (8 B per two particles, 1 MB at 2e5 against a 512 kB L2) do too, and
-  // the queue files late (paired rounds: +13 % at 1e6, -2 % at 1e5).
-  static constexpr int32_t kPrefetch = 20000, kFileLate = 200000;
+  // on, the engine's data (190 B a particle) outgrow the caches and the engine prefetches the
+  // coming events' data. From kQueueHints on, the queue's list heads (8 B per two particles,
+  // 1 MB at 2e5 against a 512 kB L2) do too, and the queue keeps two lists per bucket and
+  // files late (paired rounds at 1e6: +7 % and +13 %; at 1e5 they cost 2-3 %).
+  static constexpr int32_t kPrefetch = 20000, kQueueHints = 200000;
   bool prefetch_ = false;
   uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched
   std::vector<Observer*> observers_;
