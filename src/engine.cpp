@@ -51,8 +51,7 @@ Engine::Engine(const Scene& scene, const ParticleArrays& initial)
       shell_half_width_(kShellHalfWidth * sigma_),
       list_sigma_(sigma_ * (1.0 + 1e-9)),
       neighbours_(static_cast<int32_t>(initial.size())),
-      queue_(static_cast<int32_t>(initial.size()),
-             {static_cast<int32_t>(initial.size()) >= kQueueHints, static_cast<int32_t>(initial.size()) >= kQueueHints}) {
+      queue_(static_cast<int32_t>(initial.size()), static_cast<int32_t>(initial.size()) >= kLargeQueue) {
   static_assert(sizeof(Body) == 64 && alignof(Body) == 64, "a particle record fills one cache line");
   static_assert(offsetof(Body, x) == 0 && offsetof(Body, y) == 8 && offsetof(Body, vx) == 16 &&
                     offsetof(Body, vy) == 24 && offsetof(Body, t) == 32,

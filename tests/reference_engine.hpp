@@ -22,6 +22,7 @@
 
 #include "fallens/collision_rule.hpp"
 #include "fallens/contact.hpp"
+#include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/observer.hpp"
 #include "fallens/predictors.hpp"
@@ -48,9 +49,8 @@ class ReferenceEngine {
         inertia_(scene.inertia()),
         gravity_(scene.gravity),
         // The round-off floor on the approach of touching pairs that defines a contact "now"
-        // (time_to_pair_contact): 1e-12 of the scene's speed unit d / time_unit, times sigma,
-        // as engine.hpp states it.
-        min_approach_(sigma_ * 1e-12 * scene.particles.diameter / scene.time_unit()),
+        // (time_to_pair_contact): the engine's own, a physics constant rather than machinery.
+        min_approach_(sigma_ * Engine::kRoundOffApproach * scene.particles.diameter / scene.time_unit()),
         p_(initial),
         last_collision_(initial.size(), -kNever),
         now_(scene.protocol.t_relax > 0.0 ? -scene.protocol.t_relax : 0.0),

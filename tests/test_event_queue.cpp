@@ -26,13 +26,13 @@ struct Reference {
 
 // Event-driven usage: pop the earliest, give it a later time, and now and then move others
 // (to later times, to never, to now), with times quantised so that exact ties are common.
-// `hints`: the layout and filing the queue uses for large systems.
+// `large`: the two chains and late filing the queue uses for large systems.
 void exercise(int32_t n, uint64_t seed, int64_t steps, double quantum, double far_fraction,
-              EventQueue<>::Hints hints = {}) {
+              bool large = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::exponential_distribution<double> ex(1.0);
-  EventQueue<> q(n, hints);
+  EventQueue<> q(n, large);
   Reference ref(n);
   const auto quantise = [&](double t) { return quantum > 0.0 ? std::ceil(t / quantum) * quantum : t; };
   const auto set = [&](int32_t id, double t) {
@@ -107,13 +107,11 @@ TEST(EventQueue, MatchesBruteForceSmall) { exercise(7, 1, 20000, 0.0, 0.0); }
 TEST(EventQueue, MatchesBruteForceWithTies) { exercise(300, 2, 100000, 0.01, 0.0); }
 TEST(EventQueue, MatchesBruteForceWithFarEvents) { exercise(1000, 3, 100000, 0.0, 0.05); }
 TEST(EventQueue, MatchesBruteForceLarge) { exercise(5000, 4, 100000, 1e-4, 0.001); }
-TEST(EventQueue, MatchesBruteForceWithTheLargeSystemHints) {
-  for (const EventQueue<>::Hints hints : {EventQueue<>::Hints{true, false}, EventQueue<>::Hints{true, true}}) {
-    exercise(7, 1, 20000, 0.0, 0.0, hints);
-    exercise(300, 2, 100000, 0.01, 0.0, hints);
-    exercise(1000, 3, 100000, 0.0, 0.05, hints);
-    exercise(5000, 4, 100000, 1e-4, 0.001, hints);
-  }
+TEST(EventQueue, MatchesBruteForceWithTheLargeSystemLayout) {
+  exercise(7, 1, 20000, 0.0, 0.0, true);
+  exercise(300, 2, 100000, 0.01, 0.0, true);
+  exercise(1000, 3, 100000, 0.0, 0.05, true);
+  exercise(5000, 4, 100000, 1e-4, 0.001, true);
 }
 
 TEST(EventQueue, CarriesEachIdsPayload) {

@@ -64,6 +64,11 @@ class Engine {
   Engine(const Engine&) = delete;  // phases point into the engine's own scene
   Engine& operator=(const Engine&) = delete;
 
+  // Touching pairs approaching slower than kRoundOffApproach times the scene's speed unit
+  // d / time_unit do not collide (time_to_pair_contact): |b| = |r.v| below sigma times that
+  // speed. A fraction.
+  static constexpr double kRoundOffApproach = 1e-12;
+
   // Observers must outlive the engine's run calls; add them before running.
   void add_observer(Observer& observer);
   // Asked once per watchdog block, which it shortens to at most kStopCheckEvents (a few ms):
@@ -164,11 +169,7 @@ class Engine {
 
   Scene scene_;
   double radius_, sigma_, mass_, inertia_, gravity_, width_, time_unit_;
-  // Touching pairs approaching slower than kRoundOffApproach times the scene's speed unit
-  // d / time_unit do not collide (time_to_pair_contact): |b| = |r.v| below sigma times that
-  // speed (min_approach_, in m^2/s). kRoundOffApproach is a fraction.
-  static constexpr double kRoundOffApproach = 1e-12;
-  double min_approach_;
+  double min_approach_;  // sigma kRoundOffApproach d / time_unit, in m^2/s
   double inv_sigma_, inv_mass_;
   double shell_half_width_;  // h, see neighbour_lists.hpp
   double list_sigma_;        // sigma with a margin of 1e-9 d for round-off at shell sides
@@ -189,10 +190,10 @@ class Engine {
   double block_start_time_ = 0.0;
   // Speed hints for large systems, which leave every result unchanged. From kPrefetch particles
   // on, the engine's data (190 B a particle) outgrow the caches and the engine prefetches the
-  // coming events' data. From kQueueHints on, the queue's list heads (8 B per two particles,
+  // coming events' data. From kLargeQueue on, the queue's list heads (8 B per two particles,
   // 1 MB at 2e5 against a 512 kB L2) do too, and the queue keeps two lists per bucket and
   // files late (paired rounds at 1e6: +7 % and +13 %; at 1e5 they cost 2-3 %).
-  static constexpr int32_t kPrefetch = 20000, kQueueHints = 200000;
+  static constexpr int32_t kPrefetch = 20000, kLargeQueue = 200000;
   bool prefetch_ = false;
   uint32_t prefetched_bucket_ = ~0u;  // the queue bucket whose records were prefetched
   std::vector<Observer*> observers_;

@@ -50,16 +50,11 @@ class EventQueue {
     Payload what{};
   };
 
-  // Speed hints, which leave the order of events the same: `two_chains` gives each bucket two
-  // lists, for systems beyond the caches; `file_late` makes each list filing a few filings
-  // late, its list head fetched in the meantime (file_late()), for systems whose list heads
-  // are beyond the caches too.
-  struct Hints {
-    bool two_chains = false, file_late = false;
-  };
-  explicit EventQueue(int32_t n, Hints hints = {})
-      : events_(static_cast<size_t>(std::max(n, 0))), chains_(hints.two_chains ? 2 : 1),
-        defer_filings_(hints.file_late) {
+  // `large`, a speed hint for systems whose list heads are beyond the caches, which leaves the
+  // order of events the same: each bucket gets two lists, and each list filing is made a few
+  // filings late, its list head fetched in the meantime (file_late()).
+  explicit EventQueue(int32_t n, bool large = false)
+      : events_(static_cast<size_t>(std::max(n, 0))), chains_(large ? 2 : 1), defer_filings_(large) {
     nb_ = 64;
     while (nb_ < static_cast<int64_t>(n) / 2) nb_ <<= 1;
     heads_.assign(static_cast<size_t>(chains_ * (nb_ + 1)), -1);  // the last ones are the overflow
@@ -126,7 +121,7 @@ class EventQueue {
   // Returns the id of the entry it stepped over, or -1, so the owner can fetch that id's data too.
   int32_t prefetch_next_bucket() {
     if (!built_) return -1;
-    if (walk_bucket_ <= cur_ || (!walking_ && walk_bucket_ < cur_ + kWalkAhead)) {
+    if (walk_bucket_ <= cur_ || (!walking() && walk_bucket_ < cur_ + kWalkAhead)) {
       // Start on the next bucket or, with it walked, go on to the one after: a bucket holds
       // about 20 entries, current and left behind, and the walk has about 25 steps per bucket,
       // so a busy bucket borrows the steps a quiet one left over.
@@ -135,10 +130,9 @@ class EventQueue {
         walkers_[c] = heads_[head_index(walk_bucket_ & (nb_ - 1), c)];
         if (walkers_[c] >= 0) __builtin_prefetch(&entries_[walkers_[c]]);
       }
-      walking_ = walkers_[0] >= 0 || walkers_[1] >= 0;
       return -1;
     }
-    if (!walking_) return -1;
+    if (!walking()) return -1;
     int c = next_chain_;
     if (walkers_[c] < 0) c ^= 1;
     next_chain_ = c ^ 1;
@@ -146,7 +140,6 @@ class EventQueue {
     __builtin_prefetch(&events_[e.id]);
     walkers_[c] = e.next;
     if (walkers_[c] >= 0) __builtin_prefetch(&entries_[walkers_[c]]);
-    walking_ = walkers_[0] >= 0 || walkers_[1] >= 0;
     return e.id;
   }
   [[nodiscard]] size_t bytes() const {
@@ -163,6 +156,8 @@ class EventQueue {
     int32_t id;
     int32_t next;  // the next entry in its list, or in the free list; -1 ends it
   };
+  // Some chain of the walked bucket has entries left (with one chain, walkers_[1] stays -1).
+  [[nodiscard]] bool walking() const { return walkers_[0] >= 0 || walkers_[1] >= 0; }
   // A list head: chain `id & (chains_ - 1)` of bucket `slot` (slot nb: the overflow).
   static constexpr int kMaxChains = 2;
   [[nodiscard]] size_t head_index(int64_t slot, int32_t id) const {
@@ -214,22 +209,19 @@ class EventQueue {
   // bucket is drained, and refill files the late ones first (rebucket refiles every id anyway).
   static constexpr int kFilingDelay = 4;
   void file_late(int32_t id, int64_t slot) {
-    if (filings_ == kFilingDelay) {
-      const Filing& oldest = filing_ring_[filing_first_];
-      list_push(oldest.id, oldest.slot);
-      filing_first_ = (filing_first_ + 1) % kFilingDelay;
-      --filings_;
-    }
+    if (filings_ == kFilingDelay) file_oldest();
     filing_ring_[(filing_first_ + filings_) % kFilingDelay] = Filing{id, slot};
     ++filings_;
     __builtin_prefetch(&heads_[head_index(slot, id)], 1);
   }
   void flush_filings() {
-    for (; filings_ > 0; --filings_) {
-      const Filing& f = filing_ring_[filing_first_];
-      list_push(f.id, f.slot);
-      filing_first_ = (filing_first_ + 1) % kFilingDelay;
-    }
+    while (filings_ > 0) file_oldest();
+  }
+  void file_oldest() {
+    const Filing& f = filing_ring_[filing_first_];
+    list_push(f.id, f.slot);
+    filing_first_ = (filing_first_ + 1) % kFilingDelay;
+    --filings_;
   }
 
   void list_push(int32_t id, int64_t slot) {
@@ -284,14 +276,23 @@ class EventQueue {
   // their buckets, and drops those whose id has moved on.
   void redistribute_overflow() {
     overflow_length_ = 0;
+    drain(nb_, [this](int32_t id) {
+      const double t = events_[id].time;
+      if (t < kNever && rel(t) >= static_cast<double>(cur_)) place(id, t);
+    });
+  }
+
+  // Empties the lists of `slot`, releasing each entry before its id goes to `take` (which may
+  // file ids anew, into other lists).
+  template <class Take>
+  void drain(int64_t slot, Take take) {
     for (int c = 0; c < chains_; ++c) {
-      int32_t e = heads_[head_index(nb_, c)];
-      heads_[head_index(nb_, c)] = -1;
+      int32_t e = heads_[head_index(slot, c)];
+      heads_[head_index(slot, c)] = -1;
       while (e >= 0) {
         const Entry entry = entries_[e];
         release(e);
-        const double t = events_[entry.id].time;
-        if (t < kNever && rel(t) >= static_cast<double>(cur_)) place(entry.id, t);
+        take(entry.id);
         e = entry.next;
       }
     }
@@ -319,23 +320,16 @@ class EventQueue {
       if ((cur_ & (nb_ - 1)) == 0) redistribute_overflow();
       const int64_t slot = cur_ & (nb_ - 1);
       const auto k = static_cast<double>(cur_);
-      for (int c = 0; c < chains_; ++c) {
-        int32_t e = heads_[head_index(slot, c)];
-        heads_[head_index(slot, c)] = -1;
-        while (e >= 0) {
-          const Entry entry = entries_[e];
-          release(e);
-          const double t = events_[entry.id].time;
-          // Current only if its id's time is in this very bucket: an id whose time lies
-          // earlier is in the heap already, one whose time lies later is filed there.
-          const double r = rel(t);
-          if (r >= k && r < k + 1.0) {
-            heap_push(HeapEntry{t, entry.id});
-            ++heap_inserts_;
-          }
-          e = entry.next;
+      drain(slot, [this, k](int32_t id) {
+        const double t = events_[id].time;
+        // Current only if its id's time is in this very bucket: an id whose time lies
+        // earlier is in the heap already, one whose time lies later is filed there.
+        const double r = rel(t);
+        if (r >= k && r < k + 1.0) {
+          heap_push(HeapEntry{t, id});
+          ++heap_inserts_;
         }
-      }
+      });
     }
     if (advances_ >= nb_) retune();
   }
@@ -411,7 +405,6 @@ class EventQueue {
   int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is
   int32_t walkers_[kMaxChains] = {-1, -1};  // the next entry of each chain there, or -1
   int next_chain_ = 0;
-  bool walking_ = false;  // some chain of the walked bucket has entries left
   struct Filing {
     int32_t id;
     int64_t slot;
