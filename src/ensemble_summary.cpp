@@ -166,7 +166,8 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
   s.lasting_crack_density = std::move(lasting_h.density);
 
   s.psd_runs = int64_t(spectra.size());
-  s.psd_alpha = s.psd_alpha_stderr = s.psd_fit_f_min = s.psd_fit_f_max = nan;
+  s.psd_alpha = s.psd_alpha_stderr = s.psd_alpha_jackknife_stderr = nan;
+  s.psd_fit_f_min = s.psd_fit_f_max = nan;
   s.psd_alpha_valid = false;
   if (!spectra.empty()) {
     MeanSpectrum m = mean_spectrum(spectra);
@@ -177,6 +178,8 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
     s.psd_alpha = fit.alpha;
     s.psd_alpha_stderr = fit.alpha_stderr;
     s.psd_alpha_valid = fit.valid;
+    s.psd_alpha_jackknife_stderr =
+        jackknife_slope_stderr(spectra, s.psd_fit_f_min, s.psd_fit_f_max);
     s.psd_frequency = std::move(m.frequency);
     s.psd_mean = std::move(m.mean);
     s.psd_stderr = std::move(m.stderr_);

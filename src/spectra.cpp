@@ -35,6 +35,33 @@ FftwBuffer<T> fftw_buffer(std::size_t count) {
   return p;
 }
 
+// Throws std::invalid_argument("<who>: ...") naming the first spectrum and bin that do not share
+// spectrum 0's frequency axis (length, power values per bin, bins equal to 1e-12 relative).
+void check_common_axis(std::span<const Spectrum> spectra, const char* who) {
+  if (spectra.empty()) return;
+  const std::vector<double>& axis = spectra[0].frequency;
+  for (std::size_t i = 0; i < spectra.size(); ++i) {
+    const Spectrum& s = spectra[i];
+    std::ostringstream why;
+    why.precision(17);
+    if (s.frequency.size() != axis.size())
+      why << "spectrum " << i << " has " << s.frequency.size() << " frequency bins, spectrum 0 has "
+          << axis.size();
+    else if (s.power.size() != s.frequency.size())
+      why << "spectrum " << i << " has " << s.power.size() << " power values for "
+          << s.frequency.size() << " frequency bins";
+    else
+      for (std::size_t k = 0; k < axis.size(); ++k)
+        if (std::abs(s.frequency[k] - axis[k]) >
+            1e-12 * std::max(std::abs(axis[k]), std::abs(s.frequency[k]))) {
+          why << "spectrum " << i << " frequency bin " << k << " is " << s.frequency[k]
+              << " Hz, spectrum 0 has " << axis[k] << " Hz";
+          break;
+        }
+    if (!why.str().empty()) throw std::invalid_argument(std::string(who) + ": " + why.str());
+  }
+}
+
 }  // namespace
 
 struct WelchEstimator::Plan {
@@ -158,27 +185,8 @@ SlopeFit fit_power_law_slope(const Spectrum& spectrum, double f_min, double f_ma
 MeanSpectrum mean_spectrum(std::span<const Spectrum> spectra) {
   MeanSpectrum m;
   if (spectra.empty()) return m;
+  check_common_axis(spectra, "mean_spectrum");
   const std::vector<double>& axis = spectra[0].frequency;
-  for (std::size_t i = 0; i < spectra.size(); ++i) {
-    const Spectrum& s = spectra[i];
-    std::ostringstream why;
-    why.precision(17);
-    if (s.frequency.size() != axis.size())
-      why << "spectrum " << i << " has " << s.frequency.size() << " frequency bins, spectrum 0 has "
-          << axis.size();
-    else if (s.power.size() != s.frequency.size())
-      why << "spectrum " << i << " has " << s.power.size() << " power values for "
-          << s.frequency.size() << " frequency bins";
-    else
-      for (std::size_t k = 0; k < axis.size(); ++k)
-        if (std::abs(s.frequency[k] - axis[k]) >
-            1e-12 * std::max(std::abs(axis[k]), std::abs(s.frequency[k]))) {
-          why << "spectrum " << i << " frequency bin " << k << " is " << s.frequency[k]
-              << " Hz, spectrum 0 has " << axis[k] << " Hz";
-          break;
-        }
-    if (!why.str().empty()) throw std::invalid_argument("mean_spectrum: " + why.str());
-  }
 
   const std::size_t bins = axis.size();
   m.count = static_cast<int>(spectra.size());
@@ -198,6 +206,34 @@ MeanSpectrum mean_spectrum(std::span<const Spectrum> spectra) {
       m.stderr_[k] += (s.power[k] - m.mean[k]) * (s.power[k] - m.mean[k]);
   for (double& e : m.stderr_) e = std::sqrt(e / (m.count - 1) / m.count);
   return m;
+}
+
+double jackknife_slope_stderr(std::span<const Spectrum> spectra, double f_min, double f_max) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = spectra.size();
+  if (n < 2) return nan;
+  check_common_axis(spectra, "jackknife_slope_stderr");
+  const std::size_t bins = spectra[0].frequency.size();
+  std::vector<double> total(bins, 0.0);
+  for (const Spectrum& s : spectra)
+    for (std::size_t k = 0; k < bins; ++k) total[k] += s.power[k];
+
+  // The mean of the others, (total - spectrum j)/(n - 1), not summed afresh: O(n bins) rather
+  // than O(n^2 bins). Power is not negative, so the subtraction's error, a few ulps of the total,
+  // is small beside what is left unless one spectrum holds nearly all of a bin's power.
+  Spectrum without{spectra[0].frequency, std::vector<double>(bins), static_cast<int>(n - 1)};
+  std::vector<double> alpha(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t k = 0; k < bins; ++k)
+      without.power[k] = (total[k] - spectra[j].power[k]) / double(n - 1);
+    const SlopeFit fit = fit_power_law_slope(without, f_min, f_max);
+    if (!fit.valid) return nan;
+    alpha[j] = fit.alpha;
+  }
+  const double mean = std::accumulate(alpha.begin(), alpha.end(), 0.0) / double(n);
+  double ss = 0.0;
+  for (const double a : alpha) ss += (a - mean) * (a - mean);
+  return std::sqrt(double(n - 1) / double(n) * ss);
 }
 
 }  // namespace fallens

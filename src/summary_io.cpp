@@ -6,6 +6,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 #include "h5_handle.hpp"
@@ -70,6 +71,7 @@ void write_point(h5::Group& g, const PointSummary& p) {
   g.set_attr("psd_runs", p.psd_runs);
   g.set_attr("psd_alpha", p.psd_alpha);
   g.set_attr("psd_alpha_stderr", p.psd_alpha_stderr);
+  g.set_attr("psd_alpha_jackknife_stderr", p.psd_alpha_jackknife_stderr);
   g.set_attr("psd_alpha_valid", int64_t{p.psd_alpha_valid ? 1 : 0});
   g.set_attr("psd_fit_f_min", p.psd_fit_f_min);
   g.set_attr("psd_fit_f_max", p.psd_fit_f_max);
@@ -111,6 +113,10 @@ PointSummary read_point(const h5::Group& g) {
   p.psd_runs = g.attr_int("psd_runs");
   p.psd_alpha = g.attr_double("psd_alpha");
   p.psd_alpha_stderr = g.attr_double("psd_alpha_stderr");
+  // Files written before the jackknife error was added have none: NaN (unknown), not 0.
+  p.psd_alpha_jackknife_stderr = g.has_attr("psd_alpha_jackknife_stderr")
+                                     ? g.attr_double("psd_alpha_jackknife_stderr")
+                                     : std::numeric_limits<double>::quiet_NaN();
   p.psd_alpha_valid = g.attr_int("psd_alpha_valid") != 0;
   p.psd_fit_f_min = g.attr_double("psd_fit_f_min");
   p.psd_fit_f_max = g.attr_double("psd_fit_f_max");
@@ -229,9 +235,12 @@ std::string format_summary(const EnsembleSummary& s) {
     const std::string stable = placed > 0 ? std::to_string(p.stable_below_half) + "/" +
                                                 std::to_string(placed)
                                           : std::string("--");
-    const std::string alpha = p.psd_alpha_valid
-                                  ? value_with_error(p.psd_alpha, p.psd_alpha_stderr, 2)
-                                  : std::string("--");
+    // The jackknife error over runs when there is one; the se(alpha) lines below say which.
+    const double alpha_err = std::isfinite(p.psd_alpha_jackknife_stderr)
+                                 ? p.psd_alpha_jackknife_stderr
+                                 : p.psd_alpha_stderr;
+    const std::string alpha = p.psd_alpha_valid ? value_with_error(p.psd_alpha, alpha_err, 2)
+                                                : std::string("--");
     std::snprintf(
         line, sizeof line, "%-*s %7s  %-16s  %-16s  %-11s  %s\n", int(label_width), label.c_str(),
         runs.c_str(), value_with_error(p.gamma_mean, p.gamma_stderr).c_str(),
@@ -273,6 +282,21 @@ std::string format_summary(const EnsembleSummary& s) {
     std::snprintf(line, sizeof line, "  se(Gamma) %-*s %.2g after %.3g CPU s -> %.2g after %.3g CPU s\n",
                   int(label_width), shown_label(p, label_width).c_str(),
                   se.front(), p.cumulative_cpu_seconds.front(), se.back(), p.cumulative_cpu_seconds.back());
+    out += line;
+  }
+  // Both errors of alpha: the jackknife over runs (seed-to-seed scatter and correlated bins in)
+  // and the fit's alone, which is low; a row above shows the first when there is one.
+  for (const PointSummary& p : s.points) {
+    if (!p.psd_alpha_valid) continue;
+    const std::string shown = shown_label(p, label_width);
+    if (std::isfinite(p.psd_alpha_jackknife_stderr))
+      std::snprintf(line, sizeof line,
+                    "  se(alpha) %-*s %.2g jackknife over %" PRId64 " runs (fit alone %.2g)\n",
+                    int(label_width), shown.c_str(), p.psd_alpha_jackknife_stderr, p.psd_runs,
+                    p.psd_alpha_stderr);
+    else
+      std::snprintf(line, sizeof line, "  se(alpha) %-*s %.2g fit alone (no jackknife)\n",
+                    int(label_width), shown.c_str(), p.psd_alpha_stderr);
     out += line;
   }
   // Lasting cracks (open >= 0.4 sqrt(d/g)) over all points: the cracks a camera would see.

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <numeric>
@@ -93,6 +94,7 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
                         {p.S0_mean, q.S0_mean},
                         {p.fraction_stable_below_half, q.fraction_stable_below_half},
                         {p.psd_alpha, q.psd_alpha}, {p.psd_alpha_stderr, q.psd_alpha_stderr},
+                        {p.psd_alpha_jackknife_stderr, q.psd_alpha_jackknife_stderr},
                         {p.psd_fit_f_min, q.psd_fit_f_min}, {p.psd_fit_f_max, q.psd_fit_f_max}})
       EXPECT_TRUE(same(x, y)) << x << " vs " << y;
     EXPECT_EQ(p.cracks_total, q.cracks_total);
@@ -382,6 +384,7 @@ TEST(Summarize, OneRunsSpectrumHasNoStandardError) {
   ASSERT_EQ(p.psd_stderr.size(), 129u);
   EXPECT_TRUE(std::all_of(p.psd_stderr.begin(), p.psd_stderr.end(),
                           [](double e) { return std::isnan(e); }));
+  EXPECT_TRUE(std::isnan(p.psd_alpha_jackknife_stderr));  // nothing to leave out
 }
 
 TEST(Summarize, BrownNoiseGivesSlopeNearTwo) {
@@ -400,6 +403,25 @@ TEST(Summarize, BrownNoiseGivesSlopeNearTwo) {
   EXPECT_NEAR(p.psd_alpha, 2.0, 0.2);
   EXPECT_GT(p.psd_alpha_stderr, 0.0);
   EXPECT_LT(p.psd_alpha_stderr, 0.1);
+
+  // The jackknife over the four runs, from their spectra as the summary makes them.
+  const WelchEstimator w(256, 1e-4);
+  std::vector<Spectrum> spectra;
+  std::vector<double> alphas;  // each run's own slope
+  for (const RunResult& r : runs) {
+    spectra.push_back(w.estimate(r.pressure.total_series));
+    alphas.push_back(fit_power_law_slope(spectra.back(), p.psd_fit_f_min, p.psd_fit_f_max).alpha);
+  }
+  EXPECT_EQ(p.psd_alpha_jackknife_stderr,
+            jackknife_slope_stderr(spectra, p.psd_fit_f_min, p.psd_fit_f_max));
+  // Its size: the slope of the mean spectrum is nearly the mean of the runs' slopes, whose
+  // standard error is sd/sqrt(4) = 0.027 here (slopes 2.09, 2.07, 2.07, 1.97); the jackknife
+  // gives 0.028. 25 % allows for the slope of a mean not being the mean of slopes (each run's
+  // ln P scatters by about 0.13 a bin). The fit's own error is 0.021, from the scatter of the
+  // mean spectrum about the line alone.
+  EXPECT_GT(p.psd_alpha_jackknife_stderr, 0.0);
+  EXPECT_NEAR(p.psd_alpha_jackknife_stderr / standard_error(alphas), 1.0, 0.25)
+      << p.psd_alpha_jackknife_stderr << " vs " << standard_error(alphas);
 }
 
 TEST(Summarize, PointsWithDifferentSampleIntervalsShareEstimatorsPerInterval) {
@@ -606,7 +628,8 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
     a.results[i].cracks[0].lasting = i % 2 == 0;  // heights 0, 0.2, 0.4, 0.6, 0.8
     if (i < 3) {
       a.results[i].pressure.series_dt = 1e-3;
-      a.results[i].pressure.total_series = sinusoid(1024, 1e-3, 1.0, 90.0);
+      // Distinct frequencies: spectra of different shape, a jackknife error of alpha above 0.
+      a.results[i].pressure.total_series = sinusoid(1024, 1e-3, 1.0, 90.0 + 7.0 * double(i));
     }
   }
   storage.assign(1, fall_run(std::exp(-0.12 * 5.0), 5.0));
@@ -630,6 +653,8 @@ TEST_F(SummaryFile, WriteReadRoundTrip) {
   ASSERT_EQ(s.points[3].psd_runs, 1);
   ASSERT_FALSE(s.points[3].psd_stderr.empty());
   ASSERT_TRUE(std::isnan(s.points[3].psd_stderr[1]));
+  ASSERT_GT(s.points[0].psd_alpha_jackknife_stderr, 0.0);  // a value, and the NaN of one run
+  ASSERT_TRUE(std::isnan(s.points[3].psd_alpha_jackknife_stderr));
   {
     h5::File f = h5::File::create(path("s.h5"));
     h5::Group g = f.root().create_group("summary");
@@ -665,6 +690,41 @@ TEST_F(SummaryFile, WriteReadRoundTrip) {
   H5Dclose(d);
 }
 
+// A summary written before psd_alpha_jackknife_stderr existed lacks the attribute: it reads,
+// with NaN there and everything else as written.
+TEST_F(SummaryFile, ASummaryWithoutTheJackknifeErrorReadsWithNaN) {
+  std::vector<RunResult> storage;
+  AspectEnsemble a;
+  const EnsembleSummary s = rich_summary(storage, a);
+  {
+    h5::File f = h5::File::create(path("old.h5"));
+    h5::Group g = f.root().create_group("summary");
+    write_summary(g, s);
+  }
+  {
+    h5::File f = h5::File::open_rw(path("old.h5"));
+    const h5::Group points = f.root().open_group("summary/points");
+    ASSERT_EQ(points.children().size(), s.points.size());
+    for (const std::string& name : points.children()) {
+      const h5::Group g = points.open_group(name);
+      ASSERT_TRUE(g.has_attr("psd_alpha_jackknife_stderr")) << name;
+      ASSERT_GE(H5Adelete(g.raw_id(), "psd_alpha_jackknife_stderr"), 0) << name;
+    }
+  }
+  const h5::File f = h5::File::open_read(path("old.h5"));
+  const EnsembleSummary back = read_summary(f.root().open_group("summary"));
+  EnsembleSummary expected = s;
+  for (PointSummary& p : expected.points) p.psd_alpha_jackknife_stderr = std::nan("");
+  expect_same_summary(back, expected);
+  // The report falls back on the fit's error, and says so.
+  const PointSummary& p0 = back.points[0];
+  ASSERT_TRUE(p0.psd_alpha_valid);
+  char line[128];
+  std::snprintf(line, sizeof line, "\n  se(alpha) %-28s %.2g fit alone (no jackknife)\n",
+                p0.label.c_str(), p0.psd_alpha_stderr);
+  EXPECT_NE(format_summary(back).find(line), std::string::npos) << format_summary(back);
+}
+
 TEST_F(SummaryFile, EmptyEnsembleRoundTrips) {
   const EnsembleSummary s = summarize({}, {});
   {
@@ -686,10 +746,25 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
     return !p.gamma_stderr_history.empty();
   });
   EXPECT_GT(with_history, 0);
+  const auto with_alpha = std::count_if(s.points.begin(), s.points.end(),
+                                        [](const PointSummary& p) { return p.psd_alpha_valid; });
+  EXPECT_EQ(with_alpha, 2);  // point 0 (3 runs with a spectrum) and point 7 (one)
   // header, points, one line for the point with a crack without a height, fit, the point the
-  // weighted fit left out, one error-against-CPU-time line per point with a history, totals
-  // and the CPU of the run a target left out
-  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + 1 + 1);
+  // weighted fit left out, one error-against-CPU-time line per point with a history, one line
+  // of the errors of alpha per point with an alpha, totals and the CPU of the run a target
+  // left out
+  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + with_alpha + 1 + 1);
+  // alpha's row shows the jackknife error; its own line both, or the fit's alone for one run.
+  const PointSummary &p0 = s.points[0], &p7 = s.points[3];
+  char alpha[128];
+  std::snprintf(alpha, sizeof alpha, "%.2f +- %.2f\n", p0.psd_alpha, p0.psd_alpha_jackknife_stderr);
+  EXPECT_NE(text.find(alpha), std::string::npos) << text;
+  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %.2g jackknife over 3 runs (fit alone %.2g)\n",
+                p0.label.c_str(), p0.psd_alpha_jackknife_stderr, p0.psd_alpha_stderr);
+  EXPECT_NE(text.find(alpha), std::string::npos) << text;
+  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %.2g fit alone (no jackknife)\n",
+                "a point with a long label...", p7.psd_alpha_stderr);
+  EXPECT_NE(text.find(alpha), std::string::npos) << text;
   EXPECT_NE(text.find("K mu_w = 0.1200 +- 0.0000 over 3 points, weighted\n  left out of it: 1 "
                       "points without a standard error of Gamma (e.g. one run)\n"),
             std::string::npos) << text;

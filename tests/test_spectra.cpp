@@ -250,5 +250,125 @@ TEST(MeanSpectrum, MismatchedAxesAreNamed) {
             "mean_spectrum: spectrum 1 has 1 power values for 2 frequency bins");
 }
 
+// The jackknife over runs of the slope of their mean spectrum (jackknife_slope_stderr). The
+// spectra are on bins f_k = k Hz, k = 0..128, fitted over [2, 32] Hz (31 bins; the summary's
+// band for a 256-sample segment: twice the lowest bin to a quarter of Nyquist).
+constexpr double kBandLow = 2.0, kBandHigh = 32.0;
+
+// P(f) = amplitude (f / pivot)^-alpha, times 1 + wiggle sin(phase k) (0 at f = 0).
+Spectrum power_law(double amplitude, double alpha, double pivot = 1.0, double wiggle = 0.0,
+                   double phase = 0.0) {
+  Spectrum s;
+  s.segments = 1;
+  for (int k = 0; k <= 128; ++k) {
+    const double f = k;
+    s.frequency.push_back(f);
+    s.power.push_back(k == 0 ? 0.0
+                             : amplitude * std::pow(f / pivot, -alpha) *
+                                   (1.0 + wiggle * std::sin(phase * k)));
+  }
+  return s;
+}
+
+// Sample sd over sqrt(n), the standard error of a plain mean.
+double sd_over_root_n(const std::vector<double>& v) {
+  const double n = double(v.size()), m = std::accumulate(v.begin(), v.end(), 0.0) / n;
+  double ss = 0.0;
+  for (double x : v) ss += (x - m) * (x - m);
+  return std::sqrt(ss / (n - 1) / n);
+}
+
+TEST(JackknifeSlope, EqualSlopesWithAnyAmplitudesHaveNoError) {
+  // The mean of power laws with one slope is that power law: every leave-one-out fit gives 1.7.
+  std::vector<Spectrum> runs;
+  for (double a : {0.3, 1.0, 2.5, 7.0, 0.05, 40.0}) runs.push_back(power_law(a, 1.7));
+  const double se = jackknife_slope_stderr(runs, kBandLow, kBandHigh);
+  EXPECT_GE(se, 0.0);
+  EXPECT_LE(se, 1e-12);
+}
+
+TEST(JackknifeSlope, SpreadOfSlopesGivesTheirStandardError) {
+  // Ten runs, alpha_j = 2 + 0.05 z_j, equal amplitudes. To first order in the spread
+  // d_j = alpha_j - mean alpha the mean spectrum's slope is the mean of the alpha_j, whose
+  // jackknife error is exactly sd(alpha)/sqrt(n). The next order: with x = ln(f / pivot),
+  // ln(mean P) = -mean(alpha) x + s^2 x^2 / 2 + O(d^3 x^3), s^2 = mean(d^2), whose fitted slope
+  // is mean(alpha) - c s^2 with c = xbar + m3/(2 m2) (xbar, m2, m3: mean and central moments
+  // of x over the fitted bins). Leaving run j out moves s^2 by about (s^2 - d_j^2)/(n - 1), so
+  // the jackknife error is sd(alpha)/sqrt(n) times 1 - c sum d^3 / sum d^2 + ...: off by
+  // about c sd(alpha) g1, g1 the alphas' skewness. Here xbar = 2.63 with the pivot at 1 Hz
+  // (P = f^-alpha) and m3/(2 m2) = -0.36, so c = 2.27 and c sd = 0.11; g1 of normal draws of
+  // ten is within +-1.3 nineteen times in twenty, so a tolerance of 15 % (simulated over 2000
+  // draws: 95 % within 14 %). With the pivot at exp(xbar) = 13.9 Hz, c = -0.36 and c sd = 0.018:
+  // 3 % (simulated: 99 % within 3.2 %). These z have g1 = 0.17: 1.6 % and 0.3 % off.
+  const std::vector<double> z{-1.3, 0.4, 0.9, -0.2, 1.6, -0.8, 0.1, -1.1, 0.7, -0.3};
+  std::vector<double> alphas;
+  for (double v : z) alphas.push_back(2.0 + 0.05 * v);
+  const double expected = sd_over_root_n(alphas);
+  EXPECT_NEAR(expected, 0.05 * 0.9250 / std::sqrt(10.0), 1e-5);
+  for (const auto& [pivot, tolerance] : {std::pair{1.0, 0.15}, {13.886, 0.03}}) {
+    std::vector<Spectrum> runs;
+    for (double a : alphas) runs.push_back(power_law(1.0, a, pivot));
+    const double se = jackknife_slope_stderr(runs, kBandLow, kBandHigh);
+    EXPECT_NEAR(se / expected, 1.0, tolerance) << "pivot " << pivot << " Hz: " << se << " vs "
+                                               << expected;
+    // The mean spectrum's own fit error sees only its curvature, far less than the spread.
+    std::vector<double> sum(runs[0].power.size(), 0.0);
+    for (const Spectrum& r : runs)
+      for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += r.power[k] / 10.0;
+    EXPECT_LT(fit_power_law_slope(toy(runs[0].frequency, sum), kBandLow, kBandHigh).alpha_stderr,
+              0.1 * expected);
+  }
+}
+
+TEST(JackknifeSlope, ThreeRunsByHand) {
+  // Spectra that are not power laws (wiggles), so that each leave-one-out fit differs.
+  const std::vector<Spectrum> runs{power_law(1.0, 1.4, 1.0, 0.3, 0.7),
+                                   power_law(2.0, 1.6, 1.0, 0.2, 1.9),
+                                   power_law(0.5, 1.5, 1.0, 0.4, 2.6)};
+  double loo[3];
+  for (int j = 0; j < 3; ++j) {
+    const Spectrum &a = runs[size_t((j + 1) % 3)], &b = runs[size_t((j + 2) % 3)];
+    std::vector<double> mean(a.power.size());
+    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] = (a.power[k] + b.power[k]) / 2.0;
+    const SlopeFit fit = fit_power_law_slope(toy(a.frequency, mean), kBandLow, kBandHigh);
+    ASSERT_TRUE(fit.valid);
+    loo[j] = fit.alpha;
+  }
+  const double m = (loo[0] + loo[1] + loo[2]) / 3.0;
+  const double expected = std::sqrt(2.0 / 3.0 * ((loo[0] - m) * (loo[0] - m) +
+                                                 (loo[1] - m) * (loo[1] - m) +
+                                                 (loo[2] - m) * (loo[2] - m)));
+  EXPECT_GT(expected, 0.01);  // the three fits do differ
+  EXPECT_NEAR(jackknife_slope_stderr(runs, kBandLow, kBandHigh), expected, 1e-12);
+}
+
+TEST(JackknifeSlope, NaNWithoutTwoRunsOrFourBins) {
+  const std::vector<Spectrum> runs{power_law(1.0, 1.5), power_law(2.0, 1.7),
+                                   power_law(3.0, 1.6)};
+  EXPECT_TRUE(std::isnan(jackknife_slope_stderr({}, kBandLow, kBandHigh)));
+  EXPECT_TRUE(std::isnan(jackknife_slope_stderr(std::span(runs).first(1), kBandLow, kBandHigh)));
+  EXPECT_TRUE(std::isfinite(jackknife_slope_stderr(runs, kBandLow, kBandHigh)));
+  EXPECT_TRUE(std::isnan(jackknife_slope_stderr(runs, 2.0, 4.0)));  // bins 2, 3, 4
+  EXPECT_TRUE(std::isfinite(jackknife_slope_stderr(runs, 2.0, 5.0)));
+  // The mean of both has the whole band, but run 1 alone (run 0 left out) has 3 positive bins.
+  std::vector<Spectrum> sparse{runs[0], runs[1]};
+  for (std::size_t k = 5; k < sparse[1].power.size(); ++k) sparse[1].power[k] = 0.0;
+  const MeanSpectrum both = mean_spectrum(sparse);
+  ASSERT_TRUE(fit_power_law_slope(toy(both.frequency, both.mean), kBandLow, kBandHigh).valid);
+  ASSERT_FALSE(fit_power_law_slope(sparse[1], kBandLow, kBandHigh).valid);
+  EXPECT_TRUE(std::isnan(jackknife_slope_stderr(sparse, kBandLow, kBandHigh)));
+}
+
+TEST(JackknifeSlope, MismatchedAxesAreNamed) {
+  const std::vector<Spectrum> runs{toy({0, 1, 2}, {1, 1, 1}), toy({0, 1}, {1, 1})};
+  try {
+    jackknife_slope_stderr(runs, 0.0, 10.0);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "jackknife_slope_stderr: spectrum 1 has 2 frequency bins, spectrum 0 "
+                           "has 3");
+  }
+}
+
 }  // namespace
 }  // namespace fallens

@@ -270,6 +270,29 @@ class Tools(unittest.TestCase):
         ax = plot_ensemble.fig_error_vs_cpu(histories).axes[0]
         self.assertEqual([len(line.get_xdata()) for line in ax.get_lines()[::2]], [2, 1])
 
+    def test_plot_ensemble_psd_legend_gives_the_jackknife_error(self):
+        # alpha +- the jackknife error over runs where the summary has one; else the fit's,
+        # marked: a single run (NaN) and a file written before the attribute existed (absent).
+        sys.path.insert(0, TOOLS)
+        try:
+            import plot_ensemble
+        finally:
+            sys.path.remove(TOOLS)
+        f = np.arange(9) * 10.0
+        def point(n, label, runs, **jack):
+            return dict(point=n, label=label, psd_runs=runs, psd_frequency=f,
+                        psd_mean=(1.0 + f) ** -1.5, psd_stderr=np.full(9, 0.01),
+                        psd_alpha_valid=1, psd_alpha=1.5, psd_alpha_stderr=0.04,
+                        psd_fit_f_min=20.0, psd_fit_f_max=80.0, **jack)
+        points = [point(0, "new", 8, psd_alpha_jackknife_stderr=0.0912),
+                  point(1, "one run", 1, psd_alpha_jackknife_stderr=float("nan")),
+                  point(2, "old file", 8)]
+        ax = plot_ensemble.fig_psd(points).axes[0]
+        self.assertEqual([t.get_text() for t in ax.get_legend().get_texts()],
+                         ["new (8 runs), alpha = 1.50 +- 0.09 (jackknife)",
+                          "one run (1 run), alpha = 1.50 +- 0.04 (fit)",
+                          "old file (8 runs), alpha = 1.50 +- 0.04 (fit)"])
+
     def test_plot_ensemble_unwritable_outdir(self):
         self.assertError(tool("plot_ensemble.py", self.empty, "-o", self.text),
                          f"plot_ensemble.py: cannot write to {self.text}: it exists and is not "

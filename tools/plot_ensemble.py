@@ -10,7 +10,9 @@ data:
                               one panel per point; h0/2 marked (paper III B)
   ensemble_psd.png            ensemble-mean Welch spectrum of the total wall pressure with its
                               standard-error band (none for a point with one spectrum, whose
-                              error is NaN) and the fitted power law f^-alpha (log-log)
+                              error is NaN) and the fitted power law f^-alpha (log-log); the
+                              legend gives alpha +- its jackknife error over runs, or the fit's
+                              error, marked (fit), where there is none
   ensemble_gamma0_vs_S0.png   Gamma0 against the aspect ratio S0 per point, with the continuum
                               curve exp(-S0 K mu_w) of the aspect-ratio fit (paper Eq. 7);
                               points without a standard error (one run) drawn open
@@ -128,7 +130,13 @@ def fig_psd(points):
         if not band:
             label += ", no error band"
         if p["psd_alpha_valid"]:
-            label += f", alpha = {p['psd_alpha']:.2f} +- {p['psd_alpha_stderr']:.2f}"
+            # The jackknife error over runs (seed-to-seed scatter and correlated bins in); the
+            # fit's own, which is low, only where there is none (one run, or an older file).
+            jack = p.get("psd_alpha_jackknife_stderr", math.nan)
+            if finite(jack):
+                label += f", alpha = {p['psd_alpha']:.2f} +- {jack:.2f} (jackknife)"
+            else:
+                label += f", alpha = {p['psd_alpha']:.2f} +- {p['psd_alpha_stderr']:.2f} (fit)"
         line, = ax.loglog(f, mean, lw=1.2, label=label)
         if band:
             # The band's lower edge is clipped: a log axis cannot show mean - err <= 0.

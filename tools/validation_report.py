@@ -249,6 +249,8 @@ def claim_pressure(f):
     return dict(point=labels(f)[p35], ratio_04_02=mean_se([lower_pressure_ratio(g) for g in gs]),
                 ratio_08_04=mean_se([lower_pressure_ratio(g, 0.08, 0.04) for g in gs]),
                 psd_alpha=float(sp["psd_alpha"]), psd_alpha_se=float(sp["psd_alpha_stderr"]),
+                # the jackknife over runs; absent (NaN) in files written before it was added
+                psd_alpha_jackknife_se=float(sp.get("psd_alpha_jackknife_stderr", math.nan)),
                 psd_alpha_valid=int(sp["psd_alpha_valid"]))
 
 

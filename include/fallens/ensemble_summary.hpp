@@ -85,9 +85,15 @@ struct PointSummary {
   // mean (NaN for a single run, as standard_error()). All empty when psd_runs = 0. psd_alpha is
   // the slope of the mean spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max]
   // (Hz, from the options); NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
+  // Two errors of alpha: psd_alpha_stderr is the fit's, from the mean spectrum's scatter about
+  // the power law; it leaves out the seed-to-seed scatter of alpha and is itself low because
+  // adjacent Welch bins are correlated. psd_alpha_jackknife_stderr is the leave-one-run-out
+  // jackknife over the psd_runs spectra (jackknife_slope_stderr, spectra.hpp), which includes
+  // both: the error to quote. NaN for fewer than 2 spectra or when a leave-one-out fit is
+  // invalid, and when read from a file written before it existed.
   std::vector<double> psd_frequency, psd_mean, psd_stderr;
   int64_t psd_runs = 0;
-  double psd_alpha = 0.0, psd_alpha_stderr = 0.0;
+  double psd_alpha = 0.0, psd_alpha_stderr = 0.0, psd_alpha_jackknife_stderr = 0.0;
   bool psd_alpha_valid = false;
   double psd_fit_f_min = 0.0, psd_fit_f_max = 0.0;
 

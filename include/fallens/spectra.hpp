@@ -66,6 +66,20 @@ struct SlopeFit {
 };
 SlopeFit fit_power_law_slope(const Spectrum& spectrum, double f_min, double f_max);
 
+// Leave-one-out jackknife standard error of the slope alpha of the mean of several spectra, as
+// fit_power_law_slope over [f_min, f_max] gives it. SlopeFit::alpha_stderr of the mean spectrum
+// sees only that spectrum's scatter about the power law: it leaves out how much alpha moves from
+// one set of runs (seeds) to another, and it treats the bins as independent while adjacent Welch
+// bins are correlated (overlapping Hann segments), which makes it low by itself. Refitting with
+// each spectrum left out measures the slope's spread over the spectra directly, both effects in:
+// with n spectra, alpha_(j) the slope of the mean of all but spectrum j and alpha_(.) the mean
+// of the alpha_(j),
+//   SE_jack = sqrt((n - 1)/n * sum_j (alpha_(j) - alpha_(.))^2).
+// The mean without j is (sum of all - spectrum j)/(n - 1): O(n bins) in all. NaN for fewer than
+// 2 spectra or when any leave-one-out fit is invalid (fewer than 4 usable bins). The spectra
+// must share one frequency axis, as for mean_spectrum (std::invalid_argument otherwise).
+double jackknife_slope_stderr(std::span<const Spectrum> spectra, double f_min, double f_max);
+
 // Per-bin mean of several spectra and its standard error, sample sd / sqrt(count) (NaN for a
 // single spectrum, which has no spread to estimate it from).
 struct MeanSpectrum {

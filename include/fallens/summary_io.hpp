@@ -12,8 +12,10 @@
 //                 stable_without_height, lasting_without_height, psd_runs, psd_alpha_valid (0/1)
 //                 (int64); label (string);
 //                 gamma_mean, gamma_stderr, K_mu_w_mean, K_mu_w_stderr, S0_mean,
-//                 fraction_stable_below_half, psd_alpha, psd_alpha_stderr, psd_fit_f_min,
-//                 psd_fit_f_max
+//                 fraction_stable_below_half, psd_alpha, psd_alpha_stderr,
+//                 psd_alpha_jackknife_stderr, psd_fit_f_min, psd_fit_f_max
+//                 (psd_alpha_jackknife_stderr is newer than the rest: a file without it reads
+//                 NaN there)
 //     datasets    histogram_edges [bins+1]; first_crack_counts, stable_crack_counts,
 //                 lasting_crack_counts [bins] (int64); first_crack_density,
 //                 stable_crack_density, lasting_crack_density [bins];
@@ -39,8 +41,10 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s);
 EnsembleSummary read_summary(const h5::Group& summary_group);
 
 // One screen of text: a row per point (label, ok/total runs, Gamma +- err, K mu_w +- err,
-// stable cracks below h0/2 out of those with a height, PSD slope alpha), a line for each point
-// with cracks without a height, then the aspect-ratio fit and the totals.
+// stable cracks below h0/2 out of those with a height, PSD slope alpha +- its jackknife error,
+// or the fit's where there is none), a line for each point with cracks without a height, then
+// the aspect-ratio fit, the error of Gamma against CPU time and both errors of alpha per
+// point, and the totals.
 std::string format_summary(const EnsembleSummary& s);
 
 }  // namespace fallens
