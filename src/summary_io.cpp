@@ -291,11 +291,11 @@ std::string format_summary(const EnsembleSummary& s) {
     const std::string shown = shown_label(p, label_width);
     if (std::isfinite(p.psd_alpha_jackknife_stderr))
       std::snprintf(line, sizeof line,
-                    "  se(alpha) %-*s %.2g jackknife over %" PRId64 " runs (fit alone %.2g)\n",
+                    "  se(alpha) %-*s %#.2g jackknife over %" PRId64 " runs (fit alone %#.2g)\n",
                     int(label_width), shown.c_str(), p.psd_alpha_jackknife_stderr, p.psd_runs,
                     p.psd_alpha_stderr);
     else
-      std::snprintf(line, sizeof line, "  se(alpha) %-*s %.2g fit alone (no jackknife)\n",
+      std::snprintf(line, sizeof line, "  se(alpha) %-*s %#.2g fit alone (no jackknife)\n",
                     int(label_width), shown.c_str(), p.psd_alpha_stderr);
     out += line;
   }

@@ -720,7 +720,7 @@ TEST_F(SummaryFile, ASummaryWithoutTheJackknifeErrorReadsWithNaN) {
   const PointSummary& p0 = back.points[0];
   ASSERT_TRUE(p0.psd_alpha_valid);
   char line[128];
-  std::snprintf(line, sizeof line, "\n  se(alpha) %-28s %.2g fit alone (no jackknife)\n",
+  std::snprintf(line, sizeof line, "\n  se(alpha) %-28s %#.2g fit alone (no jackknife)\n",
                 p0.label.c_str(), p0.psd_alpha_stderr);
   EXPECT_NE(format_summary(back).find(line), std::string::npos) << format_summary(back);
 }
@@ -759,10 +759,10 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   char alpha[128];
   std::snprintf(alpha, sizeof alpha, "%.2f +- %.2f\n", p0.psd_alpha, p0.psd_alpha_jackknife_stderr);
   EXPECT_NE(text.find(alpha), std::string::npos) << text;
-  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %.2g jackknife over 3 runs (fit alone %.2g)\n",
+  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %#.2g jackknife over 3 runs (fit alone %#.2g)\n",
                 p0.label.c_str(), p0.psd_alpha_jackknife_stderr, p0.psd_alpha_stderr);
   EXPECT_NE(text.find(alpha), std::string::npos) << text;
-  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %.2g fit alone (no jackknife)\n",
+  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %#.2g fit alone (no jackknife)\n",
                 "a point with a long label...", p7.psd_alpha_stderr);
   EXPECT_NE(text.find(alpha), std::string::npos) << text;
   EXPECT_NE(text.find("K mu_w = 0.1200 +- 0.0000 over 3 points, weighted\n  left out of it: 1 "
