@@ -3,6 +3,7 @@
 //   fallens plan ENSEMBLE.yaml                       the expanded run table, nothing run
 //   [mpirun -n N] fallens ENSEMBLE.yaml [-o FILE] [--resume] [--shard I/N]
 //   fallens merge OUT.h5 SHARD.h5...                 shards of an array job into one file
+//   fallens summary ENSEMBLE.h5                      an ensemble file's summary, printed again
 #include <mpi.h>
 #include <unistd.h>
 #ifdef __GLIBC__
@@ -29,6 +30,7 @@
 #include "fallens/run.hpp"
 #include "fallens/run_io.hpp"
 #include "fallens/scene_yaml.hpp"
+#include "fallens/summary_io.hpp"
 
 namespace fs = std::filesystem;
 using namespace fallens;
@@ -45,6 +47,7 @@ constexpr const char* kOverview =
     "  mpirun -n N fallens ENSEMBLE.yaml [-o FILE] [--resume] [--shard I/N]\n"
     "                                               run an ensemble on N ranks into one file\n"
     "  fallens merge OUT.h5 SHARD.h5...             combine the shard files of an array job\n"
+    "  fallens summary ENSEMBLE.h5                  print an ensemble file's summary again\n"
     "  fallens --version\n\n"
     "Try: fallens run scenes/duran1996.yaml    or    mpirun -n 2 fallens ensembles/default.yaml\n"
     "Exit codes: 0 ok, 2 bad input, 3 some runs failed or a merge lacks runs, 130/143 interrupted\n"
@@ -232,6 +235,28 @@ int cmd_merge(int argc, char** argv) {
   return merge_shards(output, shards);
 }
 
+// The table an ensemble prints when it ends, read back from its file's /summary: for a job
+// whose output went to a batch log, a merged array job, or a file copied from a cluster.
+int cmd_summary(int argc, char** argv) {
+  CLI::App app{"Print the summary of an ensemble file again: per point Gamma, K mu_w, cracks and the "
+               "spectrum's slope, with their errors against run time.", "fallens summary"};
+  std::string path;
+  app.add_option("file", path, "ensemble HDF5 file (written by mpirun ... fallens ENSEMBLE.yaml or fallens merge)")
+      ->required();
+  if (const int stop = parse_command_line(app, argc, argv, "fallens summary"); stop >= 0) return stop;
+  if (!fs::exists(path)) throw std::invalid_argument("cannot open '" + path + "': No such file or directory");
+  const h5::File file = h5::File::open_read(path);
+  const h5::Group root = file.root();
+  if (!root.has("summary"))
+    throw std::invalid_argument(path + ": no /summary group: not an ensemble file" +
+                                std::string(root.has("h5md") ? " (a 'fallens run' file: see tools/plot_run.py)" : ""));
+  const int64_t present = root.attr_int("runs_present"), planned = root.attr_int("planned_runs");
+  std::cout << path << ": ensemble '" << root.attr_string("ensemble") << "', " << present << " of " << planned
+            << " runs" << (root.attr_int("complete") != 0 ? "" : ", incomplete (resume with --resume)") << "\n"
+            << format_summary(read_summary(root.open_group("summary")));
+  return kExitOk;
+}
+
 // A rank runs one run after another, each allocating and freeing the same few megabytes (its
 // particles, its measurements, its file image). By default glibc maps blocks over 128 kB afresh
 // each time and returns them at free, so every run faults its pages in again (about a third of
@@ -306,10 +331,11 @@ int main(int argc, char** argv) {
     if (first == "run") return cmd_run(argc - 1, argv + 1);
     if (first == "plan") return cmd_plan(argc - 1, argv + 1);
     if (first == "merge") return cmd_merge(argc - 1, argv + 1);
+    if (first == "summary") return cmd_summary(argc - 1, argv + 1);
     // A mistyped command ("fallens rn x.yaml") would otherwise be read as an ensemble file name.
     if (first[0] != '-' && first.find_first_of("./") == std::string::npos && !fs::exists(first)) {
       std::cerr << "fallens: unknown command '" << first
-                << "' (commands: run, plan, merge, or an ensemble YAML file)\nRun 'fallens --help' for the usage.\n";
+                << "' (commands: run, plan, merge, summary, or an ensemble YAML file)\nRun 'fallens --help' for the usage.\n";
       return kExitUsage;
     }
     return cmd_ensemble(argc, argv);

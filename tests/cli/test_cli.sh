@@ -92,7 +92,7 @@ expect 2 "Usage" -- "$FALLENS"
 expect 2 "The following argument was not expected: --frob" -- "$FALLENS" run small.yaml --frob
 expect 2 "scene is required" -- "$FALLENS" run
 expect 2 "ensemble is required" -- "$FALLENS" plan
-expect 2 "unknown command 'rn' (commands: run, plan, merge, or an ensemble YAML file)" -- "$FALLENS" rn small.yaml
+expect 2 "unknown command 'rn' (commands: run, plan, merge, summary, or an ensemble YAML file)" -- "$FALLENS" rn small.yaml
 expect 0 "Usage: fallens run" -- "$FALLENS" run --help
 # Output and argument mistakes that used to pass: HDF5 over the input YAML, an empty -o, a seed
 # beyond 64 bits, an ensemble given to run, run under mpirun, junk in --shard.

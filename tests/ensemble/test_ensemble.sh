@@ -8,7 +8,9 @@
 #      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards, and
 #      /summary's cpu_seconds counts the runs it left out;
 #   5. an unwritable output is an error (exit 2) before any run starts;
-#   6. `fallens plan` ends with `total: N runs`; a bad ensemble exits 2 naming file and key.
+#   6. `fallens plan` ends with `total: N runs`; a bad ensemble exits 2 naming file and key;
+#   7. `fallens summary FILE` prints the table the ensemble printed, read back from the file,
+#      says when a file is incomplete, and names a missing file.
 # Usage: test_ensemble.sh FALLENS TINY_ENSEMBLE.yaml
 set -euo pipefail
 FALLENS=$(readlink -f "$1")
@@ -34,7 +36,7 @@ N_TINY=$(plan_runs "$TINY")
 [ "$N_TINY" -gt 0 ] || fail "no run count from fallens plan $TINY"
 
 echo "== 1. identical per-run data for -n 1, 2, 4"
-mpirun -n 1 "$FALLENS" "$TINY" -o n1.h5 >/dev/null 2>n1.log || fail "n1 exit $?"
+mpirun -n 1 "$FALLENS" "$TINY" -o n1.h5 >n1.out 2>n1.log || fail "n1 exit $?"
 mpirun -n 2 "$FALLENS" "$TINY" -o n2.h5 >/dev/null 2>n2.log || fail "n2 exit $?"
 mpirun -n 4 --oversubscribe "$FALLENS" "$TINY" -o n4.h5 >/dev/null 2>n4.log || fail "n4 exit $?"
 compare n1.h5 n2.h5 "$N_TINY"
@@ -206,4 +208,22 @@ set -e
 # file, line and key (relative to scene:), the reason, and the run it was found in
 [ "${out%%$'\n'*}" = "fallens: bad.yaml:3: contacts.eps: must be in [0, 1], got 1.5 (run 0: seed=1)" ] \
   || fail "bad ensemble message: $out"
+
+echo "== 7. fallens summary"
+"$FALLENS" summary n1.h5 >sum.out 2>&1 || fail "summary exit $?: $(cat sum.out)"
+[[ "$(head -n 1 sum.out)" =~ ^n1\.h5:\ ensemble\ \'.+\',\ $N_TINY\ of\ $N_TINY\ runs$ ]] \
+  || fail "summary header: $(head -n 1 sum.out)"
+# The same table as the run printed, whose last line says where it wrote.
+[ "$(tail -n +2 sum.out)" = "$(sed '$d' n1.out)" ] || fail "summary differs from the ensemble's own:
+$(tail -n +2 sum.out)
+---
+$(sed '$d' n1.out)"
+"$FALLENS" summary half.h5 >half-sum.out 2>&1 || fail "summary of half.h5 exit $?"
+[[ "$(head -n 1 half-sum.out)" == *", incomplete (resume with --resume)" ]] || fail "incomplete header: $(head -n 1 half-sum.out)"
+set +e
+out=$("$FALLENS" summary missing.h5 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "summary of a missing file: exit $code"
+[ "$out" = "fallens: cannot open 'missing.h5': No such file or directory" ] || fail "missing file message: $out"
 echo "ALL OK"
