@@ -9,6 +9,14 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(FALLENS_NATIVE "Tune for the build machine (-march=native)" ON)
+option(FALLENS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer, for the tests (not for speed)" OFF)
+if(FALLENS_SANITIZE)
+  # Every target, the tests' subprocesses included; undefined behaviour aborts instead of
+  # printing and going on, so that a test sees it as a failure.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(HDF5 REQUIRED COMPONENTS C)
