@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -30,7 +31,9 @@ void PrintTo(RunStatus status, std::ostream* os) { *os << to_string(status); }
 
 namespace {
 
-// Scene k is drawn from seed k. 1500 scenes take about 4 s in a Release build.
+// Scene k is drawn from seed k. 1500 scenes take about 4 s in a Release build. A longer sweep
+// for a campaign (e.g. in the sanitizer build): FALLENS_FUZZ_FIRST=K FALLENS_FUZZ_SCENES=M runs
+// scenes K .. K+M-1 instead of 0 .. 1499.
 constexpr uint64_t kScenes = 1500;
 constexpr int64_t kMaxEvents = 300'000;  // bounds every scene, whatever its dynamics
 // A scene's wall time. The slowest of 6000 took 0.23 s in Release; the rest is room for Debug
@@ -208,12 +211,19 @@ void expect_sound(const Scene& s, const Outcome& o) {
   EXPECT_LT(o.wall_s, kMaxSeconds) << "bounded time";
 }
 
+uint64_t from_environment(const char* name, uint64_t fallback) {
+  const char* text = std::getenv(name);
+  return text && *text ? std::strtoull(text, nullptr, 10) : fallback;
+}
+
 }  // namespace
 
 TEST(FuzzScenes, AcceptedScenesEndOkOrNamedWithinTolerance) {
+  const uint64_t first = from_environment("FALLENS_FUZZ_FIRST", 0);
+  const uint64_t scenes = from_environment("FALLENS_FUZZ_SCENES", kScenes);
   std::map<std::string, int> per_status;
   int skipped = 0, ran = 0;
-  for (uint64_t k = 0; k < kScenes; ++k) {
+  for (uint64_t k = first; k < first + scenes; ++k) {
     Draw g(k);
     std::string yaml = geometry_yaml(g, k);
     const std::optional<Scene> geometry = accepted(yaml);
@@ -235,7 +245,7 @@ TEST(FuzzScenes, AcceptedScenesEndOkOrNamedWithinTolerance) {
   }
   std::string counts;
   for (const auto& [status, n] : per_status) counts += " " + status + " " + std::to_string(n);
-  std::printf("  %d of %llu scenes accepted and run, %d refused by validation; status:%s\n", ran,
-              (unsigned long long)kScenes, skipped, counts.c_str());
-  EXPECT_GE(ran, kMinAccepted * double(kScenes)) << "too few scenes ran";
+  std::printf("  %d of %llu scenes (from %llu) accepted and run, %d refused by validation; status:%s\n",
+              ran, (unsigned long long)scenes, (unsigned long long)first, skipped, counts.c_str());
+  EXPECT_GE(ran, kMinAccepted * double(scenes)) << "too few scenes ran";
 }
