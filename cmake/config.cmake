@@ -19,8 +19,12 @@ fallens_add_test(test_scene_yaml
 fallens_add_test(test_ensemble_plan
   SOURCES ${_fallens_config_root}/tests/test_ensemble_plan.cpp
   LIBS fallens_config LABELS unit)
+# Mutants of the shipped files, parsed: accepted, or refused with a named ConfigError.
+fallens_add_test(test_fuzz_config
+  SOURCES ${_fallens_config_root}/tests/test_fuzz_config.cpp
+  LIBS fallens_config LABELS stress)
 # The tests load the shipped scenes/, ensembles/ and tests/data/ files from the source tree.
-foreach(_t test_scene_yaml test_ensemble_plan)
+foreach(_t test_scene_yaml test_ensemble_plan test_fuzz_config)
   if(TARGET ${_t})
     target_compile_definitions(${_t} PRIVATE FALLENS_SOURCE_DIR="${_fallens_config_root}")
   endif()

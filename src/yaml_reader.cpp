@@ -8,6 +8,11 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <sstream>
+#include <vector>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include "fallens/config_error.hpp"
 
@@ -107,17 +112,76 @@ static int document_start_line(const std::string& text, int mark) {
   return mark + 1;
 }
 
+namespace {
+
+// Where each document of a stream starts, and its first node, from the parser's events.
+class DocumentMarks final : public YAML::EventHandler {
+ public:
+  YAML::Mark start, first_node;
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    start = mark;
+    nodes_ = 0;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+    node(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void node(const YAML::Mark& mark) {
+    if (nodes_++ == 0) first_node = mark;
+  }
+  int nodes_ = 0;
+};
+
+}  // namespace
+
+// The byte at `pos`, as a message shows it.
+static std::string shown_byte(const std::string& text, int pos) {
+  const auto c = static_cast<unsigned char>(pos >= 0 && size_t(pos) < text.size() ? text[size_t(pos)] : 0);
+  if (c >= 0x20 && c < 0x7f) return "'" + std::string(1, char(c)) + "'";
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02x", c);
+  return std::string("byte ") + hex;
+}
+
 YAML::Node load_yaml(const std::string& text, const std::string& file) {
-  std::vector<YAML::Node> documents;
+  // The documents are walked here, not with YAML::LoadAll: yaml-cpp 0.7 (Debian 12) cannot get
+  // past a token that no rule takes, such as a ',' outside any [list] or {map}. It then reads an
+  // empty document at that place again and again, and LoadAll keeps them all until memory runs
+  // out (yaml-cpp issue #1040, fixed upstream after 0.7). A document that starts where the one
+  // before it started is that token. Two documents are all a refusal needs, three the check.
+  std::vector<YAML::Mark> starts, first_nodes;
   try {
-    documents = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentMarks marks;
+    while (starts.size() < 3 && parser.HandleNextDocument(marks)) {
+      if (!starts.empty() && marks.start.pos == starts.back().pos)
+        throw ConfigError(file, marks.start.line + 1, "syntax",
+                          "unexpected " + shown_byte(text, marks.start.pos) + " here");
+      starts.push_back(marks.start);
+      first_nodes.push_back(marks.first_node);
+    }
+    if (starts.size() > 1)
+      throw ConfigError(file, document_start_line(text, first_nodes[1].line), "syntax",
+                        "a second YAML document starts here; a file holds one");
+    return starts.empty() ? YAML::Node() : YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line + 1, "syntax", e.msg);
   }
-  if (documents.size() > 1)
-    throw ConfigError(file, document_start_line(text, documents[1].Mark().line), "syntax",
-                      "a second YAML document starts here; a file holds one");
-  return documents.empty() ? YAML::Node() : documents.front();
 }
 
 std::string read_text_file(const std::string& path, std::string_view kind,

@@ -434,6 +434,11 @@ TEST(EnsemblePlan, SecondDocumentIsRefused) {
             "ens.yaml:5: syntax: a second YAML document starts here; a file holds one");
 }
 
+// yaml-cpp 0.7's LoadAll read empty documents at a stray ',' until memory ran out.
+TEST(EnsemblePlan, StrayCommaIsRefused) {
+  EXPECT_EQ(error_of(", 2]\n" + kTiny), "ens.yaml:1: syntax: unexpected ',' here");
+}
+
 TEST(EnsemblePlan, SeedRangeMayNotPassTheLargestSeed) {
   EXPECT_EQ(error_of(kTiny + "seeds: {count: 3, base: 18446744073709551615}\n"),
             "ens.yaml:5: seeds.base: must be <= 18446744073709551613 for 3 seeds (the last, base + "

@@ -10,19 +10,20 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <optional>
 #include <ostream>
-#include <random>
 #include <string>
 
 #include "fallens/config_error.hpp"
 #include "fallens/engine.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/scene_yaml.hpp"
+#include "fuzz_draw.hpp"
 
 using namespace fallens;
+using fallens::testing::Draw;
+using fallens::testing::from_environment;
 
 namespace fallens {
 // Failures name the status ("interrupted"), not its bytes.
@@ -40,27 +41,6 @@ constexpr int64_t kMaxEvents = 300'000;  // bounds every scene, whatever its dyn
 // builds and a loaded machine.
 constexpr double kMaxSeconds = 5.0;
 constexpr double kMinAccepted = 0.6;  // the sweep must mostly run, not mostly be refused
-
-// Draws from std::mt19937_64 by hand: its output is fixed by the standard, while the
-// distributions are implementation-defined and would sweep other scenes on another library.
-class Draw {
- public:
-  explicit Draw(uint64_t seed) : rng_(seed) {}
-  double u() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double u(double a, double b) { return a + (b - a) * u(); }
-  int64_t i(int64_t a, int64_t b) { return a + static_cast<int64_t>(rng_() % uint64_t(b - a + 1)); }
-  bool chance(double p) { return u() < p; }
-  uint64_t bits() { return rng_(); }
-  // A value in [a, b] that is often an edge: the edges (eps = 0 or 1, mu = 0) are where
-  // collision rules and predictors have their special cases.
-  double edgy(double a, double b) {
-    const double r = u();
-    return r < 0.15 ? a : r < 0.30 ? b : u(a, b);
-  }
-
- private:
-  std::mt19937_64 rng_;
-};
 
 // Round-trips exactly: the scene run is the one the YAML says.
 std::string num(double v) {
@@ -209,11 +189,6 @@ void expect_sound(const Scene& s, const Outcome& o) {
   EXPECT_LE(worst_overlap(s, o.last, o.piston), tol) << "final state";
   EXPECT_LE(o.counters.max_overlap, tol) << "at a collision";
   EXPECT_LT(o.wall_s, kMaxSeconds) << "bounded time";
-}
-
-uint64_t from_environment(const char* name, uint64_t fallback) {
-  const char* text = std::getenv(name);
-  return text && *text ? std::strtoull(text, nullptr, 10) : fallback;
 }
 
 }  // namespace

@@ -501,6 +501,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:2: syntax: a second YAML document starts here; a file holds one"},
         BadInput{"EmptySecondDocument", "gravity: 9.81\n...\n---\n",
                  "bad.yaml:3: syntax: a second YAML document starts here; a file holds one"},
+        // A ',' no rule takes: yaml-cpp 0.7's LoadAll read empty documents there until memory
+        // ran out (found by test_fuzz_config).
+        BadInput{"StrayComma", "# a comment\n, 2]\ngravity: 9.81\n", "bad.yaml:2: syntax: unexpected ',' here"},
+        BadInput{"StrayCommaAfterTheDocument", "gravity: 9.81\n...\n,\n",
+                 "bad.yaml:3: syntax: unexpected ',' here"},
         BadInput{"PressureSeriesOfAVeryLongFall", "protocol: {t_end: 1e4}\nmeasure: {pressure: {}}\n",
                  "bad.yaml:1: protocol.t_end: the wall-pressure series would hold 1.2e+19 values (limit "
                  "1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},
