@@ -466,12 +466,19 @@ File::~File() {
   if (id_ >= 0) H5Fclose(id_);
 }
 
+// The HDF5 1.8 file format, readable by HDF5 1.8 and later (h5py, h5dump, MATLAB): its object
+// headers, B-trees and heaps carry checksums, which HDF5 checks when it reads them, so a file
+// damaged on disk or in transfer is refused with an error. The default, the 1.6 format, has no
+// checksums, and HDF5 1.10 can crash on such a file's damaged headers.
+static void with_checksummed_metadata(hid_t fapl) { H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18); }
+
 File File::create(const std::string& path) { return create(path, false); }
 
 File File::create(const std::string& path, bool close_strong) {
   quiet();
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   H5Pset_fclose_degree(fapl.get(), close_strong ? H5F_CLOSE_STRONG : H5F_CLOSE_WEAK);
+  with_checksummed_metadata(fapl.get());
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
   if (id < 0) raise_file("create", path, hdf5_reason());
   return File(id, path);

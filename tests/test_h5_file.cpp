@@ -421,3 +421,23 @@ TEST_F(H5File, InMemoryImageRoundTripsAndIsAValidFile) {
   std::fclose(f);
   EXPECT_TRUE(fallens::h5::is_valid_hdf5(path));
 }
+
+// Files are written in the HDF5 1.8 format, whose object headers carry checksums: a header
+// damaged on disk is refused with an error that says so. (In the default 1.6 format there is no
+// checksum to check, and HDF5 1.10 read such damage as data or crashed on it.)
+TEST_F(H5File, ADamagedObjectHeaderIsRefusedByItsChecksum) {
+  {
+    File f = File::create(at("ok.h5"));
+    f.root().set_attr("steps", int64_t{42});
+    f.root().write("x", std::vector<double>(10, 1.0));
+  }
+  std::ifstream in(at("ok.h5"), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t header = bytes.find("OHDR");
+  ASSERT_NE(header, std::string::npos) << "no version-2 object header: the file has no checksums";
+  EXPECT_EQ(File::open_read(at("ok.h5")).root().attr_int("steps"), 42);
+  bytes[header + 20] = static_cast<char>(bytes[header + 20] ^ 0x5a);
+  std::ofstream(at("bad.h5"), std::ios::binary) << bytes;
+  const std::string error = error_of([&] { (void)File::open_read(at("bad.h5")).root().attr_int("steps"); });
+  EXPECT_NE(error.find("checksum"), std::string::npos) << error;
+}
