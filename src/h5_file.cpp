@@ -488,6 +488,9 @@ File File::create_in_memory(const std::string& name) {
   quiet();
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   // Core driver without a backing store: the file lives in memory until image() copies it out.
+  // It keeps the default format, not with_checksummed_metadata's: HDF5 1.10.8 refuses its own
+  // image of a 1.8-format in-memory file ("incorrect metadata checksum"). Its objects take the
+  // 1.8 format when copied into a file made by create().
   H5Pset_fapl_core(fapl.get(), 1 << 16, 0);
   H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
   const hid_t id = H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());

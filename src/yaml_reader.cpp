@@ -178,6 +178,8 @@ YAML::Node load_yaml(const std::string& text, const std::string& file) {
     if (starts.size() > 1)
       throw ConfigError(file, document_start_line(text, first_nodes[1].line), "syntax",
                         "a second YAML document starts here; a file holds one");
+    // The first document is parsed again to build it: yaml-cpp builds Nodes from parser events
+    // only in its private NodeBuilder. Files are read before simulating, never during it.
     return starts.empty() ? YAML::Node() : YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line + 1, "syntax", e.msg);
