@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(fallens VERSION 0.3.0 LANGUAGES C CXX)
+project(fallens VERSION 0.4.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -24,6 +24,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # the CRC-32 of file seals; HDF5 depends on it too
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)

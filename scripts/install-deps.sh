@@ -5,7 +5,7 @@ set -euo pipefail
 PKGS=(
   build-essential cmake pkg-config git
   libopenmpi-dev openmpi-bin
-  libhdf5-dev hdf5-tools
+  libhdf5-dev hdf5-tools zlib1g-dev
   libfftw3-dev libeigen3-dev libyaml-cpp-dev libcli11-dev librandom123-dev
   libgtest-dev
   python3 python3-numpy python3-h5py python3-matplotlib

@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "fallens/ensemble_summary.hpp"
+#include "fallens/file_seal.hpp"
 #include "fallens/h5_file.hpp"
 #include "fallens/run.hpp"
 #include "fallens/run_io.hpp"
@@ -113,8 +114,11 @@ void write_whole(const fs::path& path, std::string_view bytes, const std::string
   fs::rename(tmp, path);
 }
 
+// Sealed like every file fallens writes (file_seal.hpp), so a checkpoint damaged on disk is
+// refused on --resume and its run computed again, instead of being copied into the result.
 void write_checkpoint(const fs::path& dir, const RunImage& image) {
-  const std::string_view bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
+  std::string bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
+  bytes += seal_for(image.bytes);
   write_whole(checkpoint_path(dir, image.index), bytes, "checkpoint ");
 }
 
@@ -132,7 +136,13 @@ std::set<int64_t> existing_checkpoints(const fs::path& dir, const std::vector<in
   std::lock_guard lock(hdf5_mutex());
   for (int64_t index : wanted) {
     const fs::path p = checkpoint_path(dir, index);
-    if (fs::exists(p) && h5::is_valid_hdf5(p.string())) found.insert(index);
+    if (!fs::exists(p)) continue;
+    try {
+      (void)h5::File::open_read(p.string());
+      found.insert(index);
+    } catch (const h5::Error& e) {  // a damaged seal, or no HDF5 file: written anew
+      std::fprintf(stderr, "[fallens] checkpoint not used, its run is computed again: %s\n", e.what());
+    }
   }
   return found;
 }

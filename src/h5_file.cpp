@@ -1,5 +1,6 @@
 #include "fallens/h5_file.hpp"
 
+#include "fallens/file_seal.hpp"
 #include "h5_handle.hpp"
 
 #include <fcntl.h>
@@ -11,6 +12,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <stdexcept>
 #include <string_view>
 #include <system_error>
 #include <type_traits>
@@ -64,6 +68,33 @@ std::string suffix(const std::string& reason) { return reason.empty() ? "" : ": 
 [[noreturn]] void raise_file(const std::string& action, const std::string& path,
                              const std::string& reason) {
   throw Error("h5: cannot " + action + " file '" + path + "'" + suffix(reason));
+}
+
+// Refuses a file whose seal (file_seal.hpp) no longer matches its bytes, before HDF5 reads any of
+// them. Each file is checked once while it stays the same file (device, inode, size, change
+// time): an ensemble opens a shard once per run it copies.
+void verify_seal(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;  // H5Fopen names the reason
+  struct Identity {
+    dev_t dev;
+    ino_t ino;
+    off_t size;
+    time_t sec;
+    long nsec;
+    bool operator==(const Identity&) const = default;
+  };
+  const Identity id{st.st_dev, st.st_ino, st.st_size, st.st_ctim.tv_sec, st.st_ctim.tv_nsec};
+  static std::mutex mutex;
+  static std::map<std::string, Identity> checked;
+  {
+    std::lock_guard lock(mutex);
+    if (const auto it = checked.find(path); it != checked.end() && it->second == id) return;
+  }
+  if (check_seal(path) == SealState::broken)
+    raise_file("open", path, "damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end");
+  std::lock_guard lock(mutex);
+  checked[path] = id;
 }
 
 // Absolute path of `name` below g, for messages only (so it must not throw itself).
@@ -523,6 +554,7 @@ File File::open_image(std::span<const unsigned char> bytes, const std::string& n
 
 File File::open_read(const std::string& path) {
   quiet();
+  verify_seal(path);
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) raise_file("open", path, hdf5_reason());
   return File(id, path);
@@ -577,6 +609,11 @@ File& AtomicFile::file() {
 void AtomicFile::commit() {
   if (committed_) return;
   file_.close();  // on failure the destructor removes the partial file
+  try {
+    append_seal(partial_);
+  } catch (const std::runtime_error& e) {
+    throw Error(std::string("h5: ") + e.what());
+  }
   if (std::rename(partial_.c_str(), final_.c_str()) != 0)
     throw Error("h5: cannot rename '" + partial_ + "' to '" + final_ +
                 "': " + std::generic_category().message(errno));

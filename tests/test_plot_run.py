@@ -9,11 +9,13 @@ and that it skips all four, saying why, for the minimal one. Exit status 77 (cte
 h5py, numpy or matplotlib is missing.
 """
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
 import unittest
+import zlib
 
 try:
     import h5py
@@ -75,6 +77,25 @@ class RunFiles(unittest.TestCase):
             self.assertEqual(run["snapshots/spin"].shape, (5, n))
             self.assertEqual(list(run["cracks/stable"][()]), [1, 0, 0])
             self.assertEqual(run["cracks/series_start"][-1], len(run["cracks/series_width"]))
+
+    def test_the_file_is_sealed_and_an_edit_unseals_it(self):
+        # The seal (include/fallens/file_seal.hpp): the CRC-32 of every byte before it, which
+        # python's zlib computes too.
+        data = open(self.full, "rb").read()
+        seal = re.fullmatch(rb"\nfallens-seal crc32 ([0-9a-f]{8})\n", data[-29:])
+        self.assertIsNotNone(seal, data[-29:])
+        self.assertEqual(int(seal.group(1), 16), zlib.crc32(data[:-29]))
+        # An edit through HDF5 cuts the seal off (HDF5 truncates the file to its data when it
+        # closes it), so fallens reads the edited file unchecked instead of calling it damaged.
+        edited = os.path.join(self.tmp.name, "edited.h5")
+        shutil.copy(self.full, edited)
+        with h5py.File(edited, "r+") as f:
+            f["run"].attrs["note"] = "checked by hand"
+        data = open(edited, "rb").read()
+        self.assertNotIn(b"fallens-seal", data[-200:])
+        with h5py.File(edited, "r") as f:
+            self.assertEqual(f["run"].attrs["note"], "checked by hand")
+            self.assertEqual(f["run"].attrs["status"], "ok")
 
     def test_fallens_h5_reads_a_run(self):
         sys.path.insert(0, os.path.dirname(os.path.abspath(PLOTTER)))

@@ -131,6 +131,10 @@ class Tools(unittest.TestCase):
         with h5py.File(cls.plain, "w") as f:
             f["x"] = np.arange(3)
         cls.missing = os.path.join(d, "no-such-file.h5")
+        cls.damaged = os.path.join(d, "damaged.h5")   # a byte changed since fallens sealed it
+        data = bytearray(open(cls.run_file, "rb").read())
+        data[len(data) // 2] ^= 0x10
+        open(cls.damaged, "wb").write(data)
         # A python on which `import matplotlib` / `import h5py` fails.
         for module in ("matplotlib", "h5py"):
             os.makedirs(os.path.join(d, "no-" + module, module))
@@ -158,7 +162,9 @@ class Tools(unittest.TestCase):
     # plot_run.py
     def test_plot_run_unreadable(self):
         for path, why in ((self.missing, "No such file or directory"),
-                          (self.text, "not an HDF5 file"), (self.d, "Is a directory")):
+                          (self.text, "not an HDF5 file"), (self.d, "Is a directory"),
+                          (self.damaged, "damaged: its bytes no longer match the CRC-32 seal "
+                                         "fallens wrote at its end")):
             self.assertError(tool("plot_run.py", path),
                              f"plot_run.py: cannot read {path}: {why}")
 

@@ -11,6 +11,8 @@ scalars; cracks: a list of dicts; snapshots: a dict), None where the scene did n
 Needs h5py and numpy (Debian: python3-h5py, which belongs to /usr/bin/python3).
 """
 import os
+import re
+import zlib
 
 import h5py
 import numpy as np
@@ -41,10 +43,38 @@ def open_file(path):
         raise OSError(e.strerror or str(e)) from None
     if not h5py.is_hdf5(path):
         raise OSError("not an HDF5 file")
+    if not seal_is_intact(path):
+        raise OSError("damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end")
     try:
         return h5py.File(path, "r")
     except OSError as e:
         raise OSError(error_text(e)) from None
+
+
+# The seal fallens appends to every file it writes (include/fallens/file_seal.hpp): a line
+# with the CRC-32 of all the bytes before it, which HDF5 ignores.
+SEAL = re.compile(rb"\nfallens-seal crc32 ([0-9a-f]{8})\n")
+SEAL_SIZE = 29
+
+
+def seal_is_intact(path):
+    """False if the file ends with a seal that its bytes no longer match (damaged since fallens
+    wrote it); True if the seal matches or there is none (another writer, or an edit through
+    HDF5, which cuts it off)."""
+    with open(path, "rb") as f:
+        size = f.seek(0, os.SEEK_END)
+        if size < SEAL_SIZE:
+            return True
+        f.seek(size - SEAL_SIZE)
+        seal = SEAL.fullmatch(f.read(SEAL_SIZE))
+        if seal is None:
+            return True
+        f.seek(0)
+        crc, left = 0, size - SEAL_SIZE
+        while left > 0:
+            block = f.read(min(left, 1 << 20))
+            crc, left = zlib.crc32(block, crc), left - len(block)
+        return crc == int(seal.group(1), 16)
 
 
 def kind(f):

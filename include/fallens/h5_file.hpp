@@ -97,7 +97,7 @@ class Group {  // also the root group of a file
 class File {
  public:
   static File create(const std::string& path);  // truncates an existing file
-  static File open_read(const std::string& path);
+  static File open_read(const std::string& path);  // refuses a broken seal (file_seal.hpp)
   static File open_rw(const std::string& path);
   // A file held in memory (HDF5 core driver), e.g. to ship a run's group between MPI ranks as
   // bytes: image() returns the complete file, open_image() reads such bytes back (read-only).
@@ -141,7 +141,7 @@ class AtomicFile {
   ~AtomicFile();
 
   File& file();  // throws after commit()
-  void commit();  // close + rename over final_path (atomically replacing an existing file)
+  void commit();  // close, seal (file_seal.hpp), rename over final_path (replacing a file atomically)
   const std::string& final_path() const { return final_; }
   const std::string& partial_path() const { return partial_; }
 

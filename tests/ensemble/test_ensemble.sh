@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The ensemble engine end to end under mpirun (ctest label `mpi`):
 #   1. -n 1, -n 2 and -n 4 --oversubscribe give identical per-run data;
-#   2. a job killed with SIGKILL resumes with --resume, runs only what is missing, and the file
-#      ends complete, valid (h5dump) and equal to an uninterrupted run;
+#   2. a job killed with SIGKILL resumes with --resume, runs only what is missing (and the run of
+#      a damaged checkpoint), and the file ends complete, valid (h5dump) and equal to an
+#      uninterrupted run;
 #   3. a failing run is recorded with its status while the others finish (exit code 3);
 #   4. SIGTERM: work stops, what arrived is written (complete = 0), exit 143, resumable;
 #      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards, and
@@ -66,8 +67,14 @@ for _ in $(seq 200); do pgrep -f "longer.yaml -o killed.h5" >/dev/null || break;
 done_before=$(find killed.h5.d -name "run-*.h5" | wc -l)
 [ "$done_before" -ge 3 ] || fail "no checkpoints before the kill"
 [ ! -e killed.h5 ] || fail "a killed job left a file under the final name"
+# One checkpoint damaged on disk (a byte in its middle): its seal no longer matches, so the
+# resume says so and computes that run again; the file still equals an uninterrupted run's.
+damaged=$(find killed.h5.d -name "run-*.h5" | sort | head -n 1)
+"$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[len(b) // 2] ^= 0x10; open(p, "wb").write(b)' "$damaged"
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >resume.out 2>resume.log || fail "resume exit $?"
-grep -q "resuming, $done_before of 24 runs already done" resume.out || fail "resume did not reuse the $done_before checkpoints: $(cat resume.out)"
+grep -q "resuming, $((done_before - 1)) of 24 runs already done" resume.out || fail "resume did not reuse the $((done_before - 1)) intact checkpoints: $(cat resume.out)"
+grep -qF "[fallens] checkpoint not used, its run is computed again: h5: cannot open file '$damaged': damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end" resume.log \
+  || fail "the damaged checkpoint was not named: $(cat resume.log)"
 h5dump -H killed.h5 >/dev/null || fail "resumed file unreadable"
 mpirun -n 2 "$FALLENS" longer.yaml -o whole.h5 >/dev/null 2>&1 || fail "uninterrupted run failed"
 compare killed.h5 whole.h5 24
