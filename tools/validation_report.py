@@ -20,7 +20,6 @@ import re
 import sys
 
 try:
-    import h5py
     import numpy as np
 
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -347,7 +346,7 @@ def fig6(g):
 
 def paper_run(path):
     """The paper's scene, seed 1: counters, the fit, its cracks, Fig. 5 and 6 numbers, Eq. 9."""
-    with h5py.File(path, "r") as f:
+    with fallens_h5.open_file(path) as f:
         g = f["run"]
         a = g.attrs
         cs = cracks(g)
@@ -372,7 +371,7 @@ def paper_run(path):
 
 def seed_runs(paths):
     """The paper scene over seeds 1-16: Gamma, crack counts, what a crack is, Eq. 9."""
-    files = [h5py.File(p, "r") for p in paths]
+    files = [fallens_h5.open_file(p) for p in paths]
     try:
         gs = [f["run"] for f in files]
         gam = [float(g.attrs["fall_gamma"]) for g in gs]
@@ -388,7 +387,7 @@ def seed_runs(paths):
 
 def report(d):
     R = {}
-    files = {n[:-3]: h5py.File(os.path.join(d, n), "r") for n in ENSEMBLES}
+    files = {n[:-3]: fallens_h5.open_file(os.path.join(d, n)) for n in ENSEMBLES}
     try:
         f = files["duran1996-aspect-ratio"]
         R["aspect"] = claim_aspect(f)
@@ -408,7 +407,7 @@ def report(d):
     if seeds:
         R["seeds"] = seed_runs(seeds)
     if os.path.isfile(os.path.join(d, "norescale.h5")):
-        with h5py.File(os.path.join(d, "norescale.h5"), "r") as f:
+        with fallens_h5.open_file(os.path.join(d, "norescale.h5")) as f:
             R["norescale"] = dict(v_rms_t0=float(f["run"].attrs["v_rms_t0"]))
     return R
 
