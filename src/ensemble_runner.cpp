@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -96,13 +97,14 @@ RunImage compute_run(const PlannedRun& run) {
 fs::path checkpoint_dir(const std::string& output) { return fs::path(output + ".d"); }
 fs::path checkpoint_path(const fs::path& dir, int64_t index) { return dir / ("run-" + run_name(index) + ".h5"); }
 
-// Writes `bytes` to `path` whole or not at all: to "<path>.partial", renamed once closed. On
-// failure (a full disk) the temporary goes and the error names `what`, the path and the reason.
-void write_whole(const fs::path& path, std::string_view bytes, const std::string& what) {
+// Writes `parts`, one after the other, to `path` whole or not at all: to "<path>.partial", renamed
+// once closed. On failure (a full disk) the temporary goes and the error names `what`, the path
+// and the reason.
+void write_whole(const fs::path& path, std::initializer_list<std::string_view> parts, const std::string& what) {
   const fs::path tmp = path.string() + ".partial";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    for (std::string_view bytes : parts) f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     f.close();
     if (!f) {
       const int err = errno;
@@ -117,9 +119,8 @@ void write_whole(const fs::path& path, std::string_view bytes, const std::string
 // Sealed like every file fallens writes (file_seal.hpp), so a checkpoint damaged on disk is
 // refused on --resume and its run computed again, instead of being copied into the result.
 void write_checkpoint(const fs::path& dir, const RunImage& image) {
-  std::string bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
-  bytes += seal_for(image.bytes);
-  write_whole(checkpoint_path(dir, image.index), bytes, "checkpoint ");
+  const std::string_view bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
+  write_whole(checkpoint_path(dir, image.index), {bytes, seal_for(image.bytes)}, "checkpoint ");
 }
 
 // Fingerprint of what an ensemble computes: checkpoints of another plan are never mixed in.
@@ -448,7 +449,7 @@ class Master {
     // Whole or not at all, and without it no directory: a stamp cut short by a full disk would
     // make the directory read as another ensemble's on --resume.
     try {
-      write_whole(stamp, info.fingerprint + "\n", "");
+      write_whole(stamp, {info.fingerprint + "\n"}, "");
     } catch (...) {
       fs::remove_all(dir_);
       throw;
