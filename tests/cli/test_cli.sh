@@ -156,6 +156,12 @@ for bad in 999999 x1; do
   "$PY" -c "import h5py, sys; f = h5py.File('bad.h5', 'a'); f.move('/runs/000001', '/runs/' + sys.argv[1])" "$bad"
   expect 2 "'bad.h5': /runs/$bad is not a run of its ensemble (runs are 000000 to 000001)" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
 done
+# A shard damaged on disk (a byte in its middle) is refused by its seal, by merge and summary.
+cp sh1.h5 bad.h5
+"$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[len(b) // 2] ^= 0x10; open(p, "wb").write(b)' bad.h5
+damaged="h5: cannot open file 'bad.h5': damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end"
+expect 2 "$damaged" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
+expect 2 "$damaged" -- "$FALLENS" summary bad.h5
 [ ! -e m.h5 ] || fail "a refused merge wrote m.h5"
 # A full disk: the run, a checkpoint and a merge each fail with the OS reason, exit 2, and leave
 # no partial file (HDF5 1.10 used to crash on the half-written file at exit, and inside H5Ocopy
