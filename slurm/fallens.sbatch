@@ -17,9 +17,9 @@
 # runs, this script's log in fallens-JOBID.out in the submit directory.
 #
 # Requeue-friendly: fallens runs with --resume, so a resubmitted or requeued job skips the
-# runs already checkpointed, and returns 0 at once if OUTPUT is already complete. Slurm
-# sends SIGTERM to this script 60 s before the time limit (--signal=B:TERM@60); it is
-# passed on to fallens, which writes what it has and exits 143. Submit the same command
+# runs already checkpointed, and returns at once if OUTPUT is already complete (0, or 3 if
+# some of its runs failed). Slurm sends SIGTERM to this script 60 s before the time limit
+# (--signal=B:TERM@60); it is passed on to fallens, which writes what it has and exits 143. Submit the same command
 # again to continue. Exit status: fallens' (0 ok, 3 some runs failed, 2 bad input,
 # 130/143 interrupted).
 #SBATCH --job-name=fallens

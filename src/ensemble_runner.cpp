@@ -66,20 +66,7 @@ struct RunImage {
   std::vector<unsigned char> bytes;
 };
 
-RunImage compute_run(const PlannedRun& run) {
-  RunImage out;
-  out.index = run.index;
-  RunResult result;
-  try {
-    result = run_scene(run.scene);
-  } catch (const std::exception& e) {  // run_scene reports numerical failures itself
-    result.status = "exception";
-    result.message = e.what();
-  }
-  out.status = result.status;
-  out.cpu_seconds = result.cpu_seconds;
-  out.gamma = result.fall.gamma;
-  out.K_mu_w = result.fall.K_mu_w;
+std::vector<unsigned char> image_of(const PlannedRun& run, const RunResult& result) {
   std::lock_guard lock(hdf5_mutex());
   h5::File mem = h5::File::create_in_memory("run-" + run_name(run.index));
   h5::Group g = mem.root().create_group("runs/" + run_name(run.index));
@@ -88,8 +75,40 @@ RunImage compute_run(const PlannedRun& run) {
   g.set_attr("point", run.point);
   g.set_attr("seed", static_cast<int64_t>(run.seed));
   g.set_attr("label", run.label);
-  out.bytes = mem.image();
-  return out;
+  return mem.image();
+}
+
+RunImage compute_run(const PlannedRun& run) {
+  RunResult result;
+  try {
+    result = run_scene(run.scene);
+  } catch (const std::exception& e) {  // run_scene reports numerical failures itself
+    result.status = "exception";
+    result.message = e.what();
+  }
+  try {
+    return RunImage{run.index, result.status, result.cpu_seconds, result.fall.gamma, result.fall.K_mu_w,
+                    image_of(run, result)};
+  } catch (const std::exception& e) {
+    // Storing the result failed (memory ran out for its image, an HDF5 error): the run is kept
+    // as failed, with the reason, so that its rank still returns a result and the others go on.
+    RunResult failed;
+    failed.status = "exception";
+    failed.message = std::string("cannot store the run's result: ") + e.what();
+    failed.cpu_seconds = result.cpu_seconds;
+    return RunImage{run.index, failed.status, failed.cpu_seconds, failed.fall.gamma, failed.fall.K_mu_w,
+                    image_of(run, failed)};
+  }
+}
+
+// A worker rank that cannot even store a failed run (out of memory) cannot go on, and the master
+// would wait for its result forever: the job is stopped, its checkpoints kept for --resume.
+[[noreturn]] void abort_job(MPI_Comm comm, const std::exception& e) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  std::fprintf(stderr, "fallens: rank %d: %s; stopping the job (resume with --resume)\n", rank, e.what());
+  MPI_Abort(comm, kExitUsage);
+  std::_Exit(kExitUsage);  // MPI_Abort does not return; this says so to the compiler
 }
 
 // Checkpoints: OUTPUT.d/run-NNNNNN.h5, each written under a temporary name and renamed, so a
@@ -141,8 +160,11 @@ std::set<int64_t> existing_checkpoints(const fs::path& dir, const std::vector<in
     try {
       (void)h5::File::open_read(p.string());
       found.insert(index);
-    } catch (const h5::Error& e) {  // a damaged seal, or no HDF5 file: written anew
-      std::fprintf(stderr, "[fallens] checkpoint not used, its run is computed again: %s\n", e.what());
+    } catch (const h5::Error& e) {
+      // A damaged seal, or no HDF5 file. Removed, so that the run counts as not done everywhere
+      // (assembling, the target's bookkeeping): run again, or left out by the target.
+      std::fprintf(stderr, "[fallens] removed a checkpoint that cannot be used; its run is not done: %s\n", e.what());
+      fs::remove(p);
     }
   }
   return found;
@@ -305,7 +327,12 @@ void worker_loop(const EnsemblePlan& plan, MPI_Comm comm) {
     int64_t index = kStop;
     MPI_Recv(&index, 1, MPI_INT64_T, 0, kAssign, comm, MPI_STATUS_IGNORE);
     if (index == kStop) return;
-    const std::vector<unsigned char> message = pack(compute_run(plan.runs[static_cast<size_t>(index)]));
+    std::vector<unsigned char> message;
+    try {
+      message = pack(compute_run(plan.runs[static_cast<size_t>(index)]));
+    } catch (const std::exception& e) {
+      abort_job(comm, e);
+    }
     MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kResult, comm);
   }
 }
@@ -323,11 +350,13 @@ class Master {
     h5::require_writable(opt_.output);  // before any run starts
     const std::vector<int64_t> wanted = shard_indices(static_cast<int64_t>(plan_.runs.size()), opt_.shard, opt_.shards);
     const PlanInfo info = plan_info(plan_, opt_);
-    if (const std::optional<int64_t> held = opt_.resume ? runs_if_complete(info) : std::nullopt) {
-      std::cout << "fallens: " << opt_.output << " is already complete (" << *held << " of "
-                << wanted.size() << " planned runs)\n";
+    if (const std::optional<HeldRuns> held = opt_.resume ? runs_if_complete(info) : std::nullopt) {
+      std::cout << "fallens: " << opt_.output << " is already complete (" << held->runs << " of "
+                << wanted.size() << " planned runs" << failed_note(held->failed) << ")\n";
       release_workers();
-      return kExitOk;
+      // Failed runs would fail the same way again (a run depends on its scene and seed alone):
+      // the exit says so, as the job that wrote the file did.
+      return held->failed > 0 ? kExitRunsFailed : kExitOk;
     }
     prepare_checkpoints(info);
     const std::set<int64_t> done = opt_.resume ? existing_checkpoints(dir_, wanted) : std::set<int64_t>{};
@@ -355,15 +384,16 @@ class Master {
     resumed_ = finished_;
     serving_ = true;
     std::thread local([this] { local_worker(); });
+    bool stopped = false;
     try {
-      serve();
+      stopped = serve();
     } catch (...) {
       // A checkpoint that cannot be written (a full disk): the caller aborts the job, which
       // ends the worker thread too; a joinable thread must not be destroyed.
       local.detach();
       throw;
     }
-    if (g_signal.load() != 0) {
+    if (stopped) {
       // Stop handing out work, keep what has arrived; runs in flight are abandoned (resume redoes them).
       local.detach();
       const int sig = g_signal.load();
@@ -377,6 +407,7 @@ class Master {
     drain_local();
     serving_ = false;  // every worker has been sent kStop and waits for the exit code
     served_ = true;
+    if (opt_.progress_tty && finished_ != total_) std::fputc('\n', stderr);  // a target skipped runs
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     // The master's own cost: receiving, checkpointing and bookkeeping, not its worker thread.
     std::fprintf(stderr, "[fallens] %lld runs in %.3f s (%.3g runs/s); rank 0 master busy %.1f%% of the time\n",
@@ -406,12 +437,23 @@ class Master {
   // The runs the output holds if it is this ensemble's (and shard's) complete file (fewer than
   // planned when target_standard_error left some out), else nothing. --resume promises to
   // continue, never to replace: an existing output that is anything else is refused.
-  std::optional<int64_t> runs_if_complete(const PlanInfo& info) {
+  struct HeldRuns {
+    int64_t runs = 0, failed = 0;
+  };
+
+  static std::string failed_note(int64_t failed) {
+    return failed > 0 ? "; " + std::to_string(failed) + " failed, see /runs/*/status" : "";
+  }
+
+  std::optional<HeldRuns> runs_if_complete(const PlanInfo& info) {
     std::lock_guard lock(hdf5_mutex());
     if (!fs::exists(opt_.output)) return std::nullopt;
     const auto refuse = [&](const std::string& what) {
       return std::runtime_error(opt_.output + " " + what + ": --resume would replace it; remove it or choose another output");
     };
+    // The seal first: a damaged file may no longer look like HDF5 at all.
+    if (check_seal(opt_.output) == SealState::broken)
+      throw refuse("is damaged (its bytes no longer match the CRC-32 seal fallens wrote at its end)");
     if (!h5::is_valid_hdf5(opt_.output)) throw refuse("is not an HDF5 file");
     h5::File f = h5::File::open_read(opt_.output);
     const h5::Group root = f.root();
@@ -421,7 +463,8 @@ class Master {
     if (shard != info.shard)
       throw refuse(shard.empty() ? "holds the whole ensemble, not shard " + info.shard : "holds shard " + shard);
     if (!(root.has_attr("complete") && root.attr_int("complete") == 1)) return std::nullopt;
-    return static_cast<int64_t>(root.open_group("runs").children().size());
+    return HeldRuns{static_cast<int64_t>(root.open_group("runs").children().size()),
+                    root.has_attr("failed_runs") ? root.attr_int("failed_runs") : 0};
   }
 
   void prepare_checkpoints(const PlanInfo& info) {
@@ -468,9 +511,17 @@ class Master {
 
   void local_worker() {
     for (int64_t i = take_next(); i != kStop; i = take_next()) {
-      RunImage image = compute_run(plan_.runs[static_cast<size_t>(i)]);
-      std::lock_guard lock(queue_mutex_);
-      local_results_.push_back(std::move(image));
+      try {
+        RunImage image = compute_run(plan_.runs[static_cast<size_t>(i)]);
+        std::lock_guard lock(queue_mutex_);
+        local_results_.push_back(std::move(image));
+      } catch (const std::exception& e) {
+        // Escaping the thread would end rank 0 without a word, and only the main thread may
+        // call MPI (MPI_THREAD_FUNNELED): the master loop raises it.
+        std::lock_guard lock(queue_mutex_);
+        local_error_ = "rank 0: " + std::string(e.what());
+        return;
+      }
     }
   }
 
@@ -523,7 +574,9 @@ class Master {
   }
   // The MPI side of rank 0: answer requests, collect results, sleep briefly when idle so the
   // worker thread keeps the core.
-  void serve() {
+  // Hands out the runs and stores what comes back until every run is done (false) or a signal
+  // came (true). A signal after the last run is too late to stop anything: the file is whole.
+  bool serve() {
     int active = ranks_ - 1;
     while (active > 0 || local_running()) {
       bool busy = false;
@@ -549,12 +602,14 @@ class Master {
       {
         std::lock_guard lock(queue_mutex_);
         busy = busy || !local_results_.empty();
+        if (!local_error_.empty()) throw std::runtime_error(local_error_ + "; stopping the job");
       }
       drain_local();
       if (busy) master_busy_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_busy).count();
-      if (g_signal.load() != 0) return;
+      if (g_signal.load() != 0) return true;
       if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    return false;
   }
 
   bool local_running() {
@@ -609,6 +664,7 @@ class Master {
   std::mutex queue_mutex_;
   std::vector<int64_t> pending_;
   std::vector<RunImage> local_results_;
+  std::string local_error_;  // why rank 0's worker thread stopped, if it did
   int64_t in_flight_ = 0, total_ = 0, finished_ = 0, failed_ = 0, resumed_ = 0;
   int64_t skipped_ = 0;  // runs a target stopped before they started
   std::map<int64_t, std::vector<int64_t>> point_runs_;  // each point's runs, in seed order

@@ -1,5 +1,6 @@
 #include "fallens/file_seal.hpp"
 
+#include <sys/types.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -20,7 +21,7 @@ namespace {
 bool crc32_of_prefix(std::FILE* f, uintmax_t length, uint32_t& crc) {
   std::vector<unsigned char> block(1 << 20);
   crc = 0;
-  if (std::fseek(f, 0, SEEK_SET) != 0) return false;
+  if (::fseeko(f, 0, SEEK_SET) != 0) return false;
   while (length > 0) {
     const size_t want = static_cast<size_t>(std::min<uintmax_t>(length, block.size()));
     if (std::fread(block.data(), 1, want, f) != want) return false;
@@ -54,13 +55,13 @@ std::string seal_for(std::span<const unsigned char> contents) { return seal_text
 
 SealState check_seal(const std::string& path) {
   FilePtr f(std::fopen(path.c_str(), "rb"), std::fclose);
-  if (!f || std::fseek(f.get(), 0, SEEK_END) != 0) return SealState::unreadable;
-  const long end = std::ftell(f.get());
+  if (!f || ::fseeko(f.get(), 0, SEEK_END) != 0) return SealState::unreadable;
+  const off_t end = ::ftello(f.get());
   if (end < 0) return SealState::unreadable;
   const auto size = static_cast<uintmax_t>(end);
   if (size < kSealSize) return SealState::unsealed;
   std::array<char, kSealSize> tail{};
-  if (std::fseek(f.get(), static_cast<long>(size - kSealSize), SEEK_SET) != 0 ||
+  if (::fseeko(f.get(), static_cast<off_t>(size - kSealSize), SEEK_SET) != 0 ||
       std::fread(tail.data(), 1, tail.size(), f.get()) != tail.size())
     return SealState::unreadable;
   const std::string_view text(tail.data(), tail.size());
@@ -71,23 +72,28 @@ SealState check_seal(const std::string& path) {
 }
 
 void append_seal(const std::string& path) {
-  const auto fail = [&](int err) {
+  // errno after a short read or write may be stale (a short fread need not set it): the reason
+  // is the OS's only when the stream says it failed.
+  const auto fail = [&](std::FILE* f, const char* what) {
+    const int err = errno;
     throw std::runtime_error("cannot seal '" + path + "': " +
-                             (err != 0 ? std::generic_category().message(err) : "write failed"));
+                             (f == nullptr || std::ferror(f) ? std::generic_category().message(err) : what));
   };
+  errno = 0;
   FilePtr f(std::fopen(path.c_str(), "r+b"), std::fclose);
-  if (!f) fail(errno);
-  if (std::fseek(f.get(), 0, SEEK_END) != 0) fail(errno);
-  const long end = std::ftell(f.get());
+  if (!f) fail(nullptr, "");
+  if (::fseeko(f.get(), 0, SEEK_END) != 0) fail(f.get(), "cannot seek");
+  const off_t end = ::ftello(f.get());
   uint32_t crc = 0;
-  if (end < 0 || !crc32_of_prefix(f.get(), static_cast<uintmax_t>(end), crc)) fail(errno);
+  if (end < 0 || !crc32_of_prefix(f.get(), static_cast<uintmax_t>(end), crc))
+    fail(f.get(), "the file changed while it was read");
   const std::string seal = seal_text(crc);
   // Switching from reading to writing needs a seek in between (C17 7.21.5.3).
-  if (std::fseek(f.get(), 0, SEEK_END) != 0 ||
+  if (::fseeko(f.get(), 0, SEEK_END) != 0 ||
       std::fwrite(seal.data(), 1, seal.size(), f.get()) != seal.size())
-    fail(errno);
+    fail(f.get(), "write failed");
   std::FILE* raw = f.release();
-  if (std::fclose(raw) != 0) fail(errno);
+  if (std::fclose(raw) != 0) fail(nullptr, "");
 }
 
 }  // namespace fallens

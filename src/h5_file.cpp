@@ -72,7 +72,9 @@ std::string suffix(const std::string& reason) { return reason.empty() ? "" : ": 
 
 // Refuses a file whose seal (file_seal.hpp) no longer matches its bytes, before HDF5 reads any of
 // them. Each file is checked once while it stays the same file (device, inode, size, change
-// time): an ensemble opens a shard once per run it copies.
+// time): an ensemble opens a shard once per run it copies. fallens never changes a file it
+// reads; a change of the same size by another program within one tick of a coarse ctime
+// (kernels before 6.13) would go unseen by a process that had checked the file already.
 void verify_seal(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return;  // H5Fopen names the reason
@@ -91,8 +93,10 @@ void verify_seal(const std::string& path) {
     std::lock_guard lock(mutex);
     if (const auto it = checked.find(path); it != checked.end() && it->second == id) return;
   }
-  if (check_seal(path) == SealState::broken)
+  const SealState seal = check_seal(path);
+  if (seal == SealState::broken)
     raise_file("open", path, "damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end");
+  if (seal == SealState::unreadable) return;  // H5Fopen names the reason; check again next time
   std::lock_guard lock(mutex);
   checked[path] = id;
 }

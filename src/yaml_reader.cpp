@@ -157,7 +157,37 @@ static std::string shown_byte(const std::string& text, int pos) {
   return std::string("byte ") + hex;
 }
 
+// The output stores a configuration's text and the strings in it (names, labels) as HDF5
+// strings, which end at a NUL: a file with one would fail only when its results are written,
+// after every run. Refused here, where the user can still be told the line and the key.
+static void refuse_nul_bytes(const std::string& text, const std::string& file) {
+  const size_t at = text.find('\0');
+  if (at == std::string::npos) return;
+  const auto line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  throw ConfigError(file, line, "syntax", "a NUL byte here (a YAML file is text)");
+}
+
+static void refuse_nul_scalars(const YAML::Node& node, const std::string& path, const std::string& file) {
+  const auto refuse = [&](const YAML::Node& at, const std::string& key) {
+    throw ConfigError(file, at.Mark().line + 1, key.empty() ? "syntax" : key,
+                      "contains a NUL character (\\0), which the output's strings cannot hold");
+  };
+  if (node.IsScalar()) {
+    if (node.Scalar().find('\0') != std::string::npos) refuse(node, path);
+  } else if (node.IsSequence()) {
+    for (size_t k = 0; k < node.size(); ++k) refuse_nul_scalars(node[k], path + "[" + std::to_string(k) + "]", file);
+  } else if (node.IsMap()) {
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
+      const std::string child = path.empty() ? key : path + "." + key;
+      if (key.find('\0') != std::string::npos) refuse(entry.first, path);
+      refuse_nul_scalars(entry.second, child, file);
+    }
+  }
+}
+
 YAML::Node load_yaml(const std::string& text, const std::string& file) {
+  refuse_nul_bytes(text, file);
   // The documents are walked here, not with YAML::LoadAll: yaml-cpp 0.7 (Debian 12) cannot get
   // past a token that no rule takes, such as a ',' outside any [list] or {map}. It then reads an
   // empty document at that place again and again, and LoadAll keeps them all until memory runs
@@ -180,7 +210,10 @@ YAML::Node load_yaml(const std::string& text, const std::string& file) {
                         "a second YAML document starts here; a file holds one");
     // The first document is parsed again to build it: yaml-cpp builds Nodes from parser events
     // only in its private NodeBuilder. Files are read before simulating, never during it.
-    return starts.empty() ? YAML::Node() : YAML::Load(text);
+    if (starts.empty()) return YAML::Node();
+    YAML::Node root = YAML::Load(text);
+    refuse_nul_scalars(root, "", file);
+    return root;
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line + 1, "syntax", e.msg);
   }

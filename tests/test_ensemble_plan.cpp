@@ -439,6 +439,16 @@ TEST(EnsemblePlan, StrayCommaIsRefused) {
   EXPECT_EQ(error_of(", 2]\n" + kTiny), "ens.yaml:1: syntax: unexpected ',' here");
 }
 
+// A NUL in a value a label shows, or in the ensemble's name, would fail the output's HDF5 strings
+// after every run had been computed.
+TEST(EnsemblePlan, NulCharactersAreRefused) {
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - key: name\n    values: [\"a\\0b\", c]\n"),
+            "ens.yaml:7: sweep[0].values[0]: contains a NUL character (\\0), which the output's strings "
+            "cannot hold");
+  EXPECT_EQ(error_of("name: \"x\\0y\"\n" + kTiny),
+            "ens.yaml:1: name: contains a NUL character (\\0), which the output's strings cannot hold");
+}
+
 TEST(EnsemblePlan, SeedRangeMayNotPassTheLargestSeed) {
   EXPECT_EQ(error_of(kTiny + "seeds: {count: 3, base: 18446744073709551615}\n"),
             "ens.yaml:5: seeds.base: must be <= 18446744073709551613 for 3 seeds (the last, base + "

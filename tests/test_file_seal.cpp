@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -139,6 +141,8 @@ TEST_F(FileSeal, AFileDamagedAfterItWasCheckedIsCheckedAgain) {
   EXPECT_EQ(open_error(at("run.h5")), "(opened)");
   std::string bytes = contents_of(at("run.h5"));
   bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+  // Past a coarse ctime's tick (4 ms at HZ = 250 on kernels before 6.13), which the check needs.
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
   write_file(at("run.h5"), bytes);  // same inode and size
   EXPECT_NE(open_error(at("run.h5")).find("damaged: its bytes no longer match"), std::string::npos);
 }

@@ -378,6 +378,11 @@ class SceneYamlErrors : public testing::TestWithParam<BadInput> {};
 
 TEST_P(SceneYamlErrors, ExactMessage) { EXPECT_EQ(error_of(GetParam().text), GetParam().message); }
 
+TEST(SceneYaml, NulByteInTheFileIsRefused) {
+  const std::string text("gravity: 9.81\n# a comment \0 with a NUL\n", 39);
+  EXPECT_EQ(error_of(text), "bad.yaml:2: syntax: a NUL byte here (a YAML file is text)");
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Scene, SceneYamlErrors,
     testing::Values(
@@ -506,6 +511,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"StrayComma", "# a comment\n, 2]\ngravity: 9.81\n", "bad.yaml:2: syntax: unexpected ',' here"},
         BadInput{"StrayCommaAfterTheDocument", "gravity: 9.81\n...\n,\n",
                  "bad.yaml:3: syntax: unexpected ',' here"},
+        // HDF5 strings end at a NUL: found only when the results are written, after the runs.
+        // (A NUL byte in the file itself: NulByteInTheFileIsRefused.)
+        BadInput{"NulCharacterInAName", "gravity: 9.81\nname: \"pile\\0 1\"\n",
+                 "bad.yaml:2: name: contains a NUL character (\\0), which the output's strings cannot hold"},
         BadInput{"PressureSeriesOfAVeryLongFall", "protocol: {t_end: 1e4}\nmeasure: {pressure: {}}\n",
                  "bad.yaml:1: protocol.t_end: the wall-pressure series would hold 1.2e+19 values (limit "
                  "1e+08); raise series_dt or segment_layers, or shorten protocol.t_end"},

@@ -131,10 +131,12 @@ class Tools(unittest.TestCase):
         with h5py.File(cls.plain, "w") as f:
             f["x"] = np.arange(3)
         cls.missing = os.path.join(d, "no-such-file.h5")
-        cls.damaged = os.path.join(d, "damaged.h5")   # a byte changed since fallens sealed it
-        data = bytearray(open(cls.run_file, "rb").read())
-        data[len(data) // 2] ^= 0x10
-        open(cls.damaged, "wb").write(data)
+        # A byte changed since fallens sealed the file: in its data, and in its HDF5 signature.
+        cls.damaged, cls.damaged_signature = (os.path.join(d, n) for n in ("damaged.h5", "sig.h5"))
+        for path, at in ((cls.damaged, None), (cls.damaged_signature, 2)):
+            data = bytearray(open(cls.run_file, "rb").read())
+            data[len(data) // 2 if at is None else at] ^= 0x10
+            open(path, "wb").write(data)
         # A python on which `import matplotlib` / `import h5py` fails.
         for module in ("matplotlib", "h5py"):
             os.makedirs(os.path.join(d, "no-" + module, module))
@@ -148,6 +150,8 @@ class Tools(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
+
+    DAMAGED = "damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end"
 
     def assertError(self, r, line, stdout=""):
         """Exit 2, exactly `line` on stderr (no traceback), `stdout` on stdout."""
@@ -163,8 +167,7 @@ class Tools(unittest.TestCase):
     def test_plot_run_unreadable(self):
         for path, why in ((self.missing, "No such file or directory"),
                           (self.text, "not an HDF5 file"), (self.d, "Is a directory"),
-                          (self.damaged, "damaged: its bytes no longer match the CRC-32 seal "
-                                         "fallens wrote at its end")):
+                          (self.damaged, self.DAMAGED), (self.damaged_signature, self.DAMAGED)):
             self.assertError(tool("plot_run.py", path),
                              f"plot_run.py: cannot read {path}: {why}")
 

@@ -41,19 +41,21 @@ def open_file(path):
             pass
     except OSError as e:
         raise OSError(e.strerror or str(e)) from None
-    if not h5py.is_hdf5(path):
-        raise OSError("not an HDF5 file")
+    # The seal first: a damaged file may no longer look like HDF5 at all.
     if not seal_is_intact(path):
         raise OSError("damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end")
+    if not h5py.is_hdf5(path):
+        raise OSError("not an HDF5 file")
     try:
         return h5py.File(path, "r")
     except OSError as e:
         raise OSError(error_text(e)) from None
 
 
-# The seal fallens appends to every file it writes (include/fallens/file_seal.hpp): a line
-# with the CRC-32 of all the bytes before it, which HDF5 ignores.
-SEAL = re.compile(rb"\nfallens-seal crc32 ([0-9a-f]{8})\n")
+# The seal fallens appends to the files it writes (include/fallens/file_seal.hpp): a line with
+# the CRC-32 of all the bytes before it, which HDF5 ignores. As in fallens, the tag and the
+# newline make a seal, whose 8 characters must then be the CRC in lower-case hex.
+SEAL = re.compile(rb"\nfallens-seal crc32 (.{8})\n", re.DOTALL)
 SEAL_SIZE = 29
 
 
@@ -73,8 +75,10 @@ def seal_is_intact(path):
         crc, left = 0, size - SEAL_SIZE
         while left > 0:
             block = f.read(min(left, 1 << 20))
+            if not block:          # shorter than it was a moment ago
+                return False
             crc, left = zlib.crc32(block, crc), left - len(block)
-        return crc == int(seal.group(1), 16)
+        return seal.group(1) == b"%08x" % crc
 
 
 def kind(f):

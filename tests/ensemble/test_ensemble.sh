@@ -4,7 +4,8 @@
 #   2. a job killed with SIGKILL resumes with --resume, runs only what is missing (and the run of
 #      a damaged checkpoint), and the file ends complete, valid (h5dump) and equal to an
 #      uninterrupted run;
-#   3. a failing run is recorded with its status while the others finish (exit code 3);
+#   3. a failing run is recorded with its status while the others finish (exit code 3, also
+#      when the complete file is resubmitted with --resume);
 #   4. SIGTERM: work stops, what arrived is written (complete = 0), exit 143, resumable;
 #      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards, and
 #      /summary's cpu_seconds counts the runs it left out;
@@ -73,13 +74,25 @@ damaged=$(find killed.h5.d -name "run-*.h5" | sort | head -n 1)
 "$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[len(b) // 2] ^= 0x10; open(p, "wb").write(b)' "$damaged"
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >resume.out 2>resume.log || fail "resume exit $?"
 grep -q "resuming, $((done_before - 1)) of 24 runs already done" resume.out || fail "resume did not reuse the $((done_before - 1)) intact checkpoints: $(cat resume.out)"
-grep -qF "[fallens] checkpoint not used, its run is computed again: h5: cannot open file '$damaged': damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end" resume.log \
+grep -qF "[fallens] removed a checkpoint that cannot be used; its run is not done: h5: cannot open file '$damaged': damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end" resume.log \
   || fail "the damaged checkpoint was not named: $(cat resume.log)"
 h5dump -H killed.h5 >/dev/null || fail "resumed file unreadable"
 mpirun -n 2 "$FALLENS" longer.yaml -o whole.h5 >/dev/null 2>&1 || fail "uninterrupted run failed"
 compare killed.h5 whole.h5 24
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >again.out 2>&1 || fail "resume of a complete file failed"
 grep -qxF "fallens: killed.h5 is already complete (24 of 24 planned runs)" again.out || fail "a complete file was not recognised"
+# A complete output damaged since (here its HDF5 signature) is named as damaged, and left alone.
+cp killed.h5 damaged.h5
+"$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[2] ^= 0x10; open(p, "wb").write(b)' damaged.h5
+sum_damaged=$(sha256sum damaged.h5)
+set +e
+mpirun -n 2 "$FALLENS" longer.yaml -o damaged.h5 --resume >damaged.out 2>&1
+got=$?
+set -e
+[ "$got" -eq 2 ] || fail "--resume onto a damaged output: exit $got, expected 2: $(cat damaged.out)"
+grep -qxF "fallens: damaged.h5 is damaged (its bytes no longer match the CRC-32 seal fallens wrote at its end): --resume would replace it; remove it or choose another output" damaged.out \
+  || fail "--resume onto a damaged output: $(cat damaged.out)"
+[ "$(sha256sum damaged.h5)" = "$sum_damaged" ] || fail "--resume onto a damaged output changed it"
 # --resume continues, it never replaces: another ensemble's file is refused and left as it was.
 sum_before=$(sha256sum killed.h5)
 set +e
@@ -104,6 +117,14 @@ mpirun -n 2 "$FALLENS" failing.yaml -o failing.h5 >failing.out 2>failing.log
 code=$?
 set -e
 [ "$code" -eq 3 ] || fail "expected exit 3 for a failed run, got $code: $(tail -3 failing.log)"
+# Resubmitted, the complete file is kept as it is, and the exit still says runs failed.
+set +e
+mpirun -n 2 "$FALLENS" failing.yaml -o failing.h5 --resume >failing-again.out 2>&1
+code=$?
+set -e
+[ "$code" -eq 3 ] || fail "--resume of a complete file with failed runs: exit $code, expected 3: $(cat failing-again.out)"
+grep -qxF "fallens: failing.h5 is already complete (4 of 4 planned runs; 2 failed, see /runs/*/status)" failing-again.out \
+  || fail "--resume of a complete file with failed runs said: $(cat failing-again.out)"
 "$PY" - <<PYCODE || fail "failed runs not recorded"
 import h5py
 f = h5py.File("failing.h5", "r")
