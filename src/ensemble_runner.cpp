@@ -135,7 +135,7 @@ void write_whole(const fs::path& path, std::initializer_list<std::string_view> p
   fs::rename(tmp, path);
 }
 
-// Sealed like every file fallens writes (file_seal.hpp), so a checkpoint damaged on disk is
+// Sealed like every HDF5 file fallens writes (file_seal.hpp), so a checkpoint damaged on disk is
 // refused on --resume and its run computed again, instead of being copied into the result.
 void write_checkpoint(const fs::path& dir, const RunImage& image) {
   const std::string_view bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());

@@ -1,6 +1,6 @@
 #pragma once
-// The seal: a short text trailer fallens appends to every file it writes (run files, ensemble
-// files, merges, checkpoints), holding the CRC-32 of all the bytes before it. HDF5 checksums its
+// The seal: a short text trailer fallens appends to every HDF5 file it writes (run files,
+// ensemble files, merges, checkpoints), holding the CRC-32 of all the bytes before it. HDF5 checksums its
 // metadata in the 1.8 format but not its data, nor the global heap of variable-length strings,
 // where a damaged byte crashed HDF5 1.10.8; the seal covers every byte, so a file damaged after
 // fallens wrote it is refused before HDF5 reads any of it.
