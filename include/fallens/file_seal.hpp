@@ -1,13 +1,13 @@
 #pragma once
 // The seal: a short text trailer fallens appends to every HDF5 file it writes (run files,
-// ensemble files, merges, checkpoints), holding the CRC-32 of all the bytes before it. HDF5 checksums its
-// metadata in the 1.8 format but not its data, nor the global heap of variable-length strings,
-// where a damaged byte crashed HDF5 1.10.8; the seal covers every byte, so a file damaged after
-// fallens wrote it is refused before HDF5 reads any of it.
+// ensemble files, merges, checkpoints), holding the CRC-32 of all the bytes before it. HDF5
+// checksums its metadata in the 1.8 format but not its data, nor the global heap of
+// variable-length strings, where a damaged byte crashed HDF5 1.10.8; the seal covers every
+// byte, so a file damaged after fallens wrote it is refused before HDF5 reads any of it.
 //
-// HDF5 ignores bytes past the end of its own data, so h5py, h5dump and MATLAB read a sealed file
-// as any other. A program that opens the file for writing (h5py's "r+" or "a") cuts them off
-// when it closes it: a file changed since fallens wrote it is unsealed, not broken.
+// HDF5 ignores bytes past the end of its own data, so programs built on it (h5py, h5dump) read a
+// sealed file as any other. A program that opens the file for writing (h5py's "r+" or "a") cuts
+// them off when it closes it: a file changed since fallens wrote it is unsealed, not broken.
 
 #include <cstdint>
 #include <span>
