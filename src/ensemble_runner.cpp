@@ -302,12 +302,29 @@ struct ResultHeader {
   int64_t index;
   double cpu_seconds, gamma, K_mu_w;
   char status[32];
+  int64_t image_bytes;
 };
 
+// A result travels as whole blocks of 4 kB: MPI counts in int, so a count of bytes would end a
+// run's file at 2 GiB (a big pile with snapshots), a count of blocks at 8 TiB.
+constexpr size_t kResultBlock = 4096;
+
+MPI_Datatype result_block_type() {
+  static const MPI_Datatype type = [] {
+    MPI_Datatype t;
+    MPI_Type_contiguous(static_cast<int>(kResultBlock), MPI_BYTE, &t);
+    MPI_Type_commit(&t);
+    return t;
+  }();
+  return type;
+}
+
 std::vector<unsigned char> pack(const RunImage& image) {
-  ResultHeader h{image.index, image.cpu_seconds, image.gamma, image.K_mu_w, {}};
+  ResultHeader h{image.index, image.cpu_seconds, image.gamma, image.K_mu_w, {},
+                 static_cast<int64_t>(image.bytes.size())};
   std::snprintf(h.status, sizeof h.status, "%s", image.status.c_str());
-  std::vector<unsigned char> out(sizeof h + image.bytes.size());
+  const size_t used = sizeof h + image.bytes.size();
+  std::vector<unsigned char> out((used + kResultBlock - 1) / kResultBlock * kResultBlock);
   std::memcpy(out.data(), &h, sizeof h);
   std::memcpy(out.data() + sizeof h, image.bytes.data(), image.bytes.size());
   return out;
@@ -317,7 +334,8 @@ RunImage unpack(const std::vector<unsigned char>& message) {
   ResultHeader h;
   std::memcpy(&h, message.data(), sizeof h);
   RunImage image{h.index, h.status, h.cpu_seconds, h.gamma, h.K_mu_w, {}};
-  image.bytes.assign(message.begin() + sizeof h, message.end());
+  const auto begin = message.begin() + sizeof h;
+  image.bytes.assign(begin, begin + h.image_bytes);
   return image;
 }
 
@@ -333,7 +351,7 @@ void worker_loop(const EnsemblePlan& plan, MPI_Comm comm) {
     } catch (const std::exception& e) {
       abort_job(comm, e);
     }
-    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kResult, comm);
+    MPI_Send(message.data(), static_cast<int>(message.size() / kResultBlock), result_block_type(), 0, kResult, comm);
   }
 }
 
@@ -587,10 +605,10 @@ class Master {
       if (flag) {
         busy = true;
         if (st.MPI_TAG == kResult) {
-          int count = 0;
-          MPI_Get_count(&st, MPI_BYTE, &count);
-          std::vector<unsigned char> bytes(static_cast<size_t>(count));
-          MPI_Recv(bytes.data(), count, MPI_BYTE, st.MPI_SOURCE, kResult, comm_, MPI_STATUS_IGNORE);
+          int blocks = 0;
+          MPI_Get_count(&st, result_block_type(), &blocks);
+          std::vector<unsigned char> bytes(static_cast<size_t>(blocks) * kResultBlock);
+          MPI_Recv(bytes.data(), blocks, result_block_type(), st.MPI_SOURCE, kResult, comm_, MPI_STATUS_IGNORE);
           store(unpack(bytes));
         } else {
           MPI_Recv(nullptr, 0, MPI_BYTE, st.MPI_SOURCE, kRequest, comm_, MPI_STATUS_IGNORE);
