@@ -64,6 +64,9 @@ struct RunImage {
   double cpu_seconds = 0.0;
   double gamma = 0.0, K_mu_w = 0.0;  // the headline quantities, for target_standard_error
   std::vector<unsigned char> bytes;
+  // The checkpoint's seal (file_seal.hpp), made where the image is, so that rank 0's loop, which
+  // every run passes through, does not read each image once more.
+  std::string seal;
 };
 
 std::vector<unsigned char> image_of(const PlannedRun& run, const RunResult& result) {
@@ -86,9 +89,13 @@ RunImage compute_run(const PlannedRun& run) {
     result.status = "exception";
     result.message = e.what();
   }
+  const auto sealed = [](RunImage image) {
+    image.seal = seal_for(image.bytes);
+    return image;
+  };
   try {
-    return RunImage{run.index, result.status, result.cpu_seconds, result.fall.gamma, result.fall.K_mu_w,
-                    image_of(run, result)};
+    return sealed({run.index, result.status, result.cpu_seconds, result.fall.gamma, result.fall.K_mu_w,
+                   image_of(run, result), {}});
   } catch (const std::exception& e) {
     // Storing the result failed (memory ran out for its image, an HDF5 error): the run is kept
     // as failed, with the reason, so that its rank still returns a result and the others go on.
@@ -96,8 +103,8 @@ RunImage compute_run(const PlannedRun& run) {
     failed.status = "exception";
     failed.message = std::string("cannot store the run's result: ") + e.what();
     failed.cpu_seconds = result.cpu_seconds;
-    return RunImage{run.index, failed.status, failed.cpu_seconds, failed.fall.gamma, failed.fall.K_mu_w,
-                    image_of(run, failed)};
+    return sealed({run.index, failed.status, failed.cpu_seconds, failed.fall.gamma, failed.fall.K_mu_w,
+                   image_of(run, failed), {}});
   }
 }
 
@@ -139,7 +146,7 @@ void write_whole(const fs::path& path, std::initializer_list<std::string_view> p
 // refused on --resume and its run computed again, instead of being copied into the result.
 void write_checkpoint(const fs::path& dir, const RunImage& image) {
   const std::string_view bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
-  write_whole(checkpoint_path(dir, image.index), {bytes, seal_for(image.bytes)}, "checkpoint ");
+  write_whole(checkpoint_path(dir, image.index), {bytes, image.seal}, "checkpoint ");
 }
 
 // Fingerprint of what an ensemble computes: checkpoints of another plan are never mixed in.
@@ -303,6 +310,7 @@ struct ResultHeader {
   double cpu_seconds, gamma, K_mu_w;
   char status[32];
   int64_t image_bytes;
+  char seal[kSealSize];
 };
 
 // A result travels as whole blocks of 4 kB: MPI counts in int, so a count of bytes would end a
@@ -321,8 +329,9 @@ MPI_Datatype result_block_type() {
 
 std::vector<unsigned char> pack(const RunImage& image) {
   ResultHeader h{image.index, image.cpu_seconds, image.gamma, image.K_mu_w, {},
-                 static_cast<int64_t>(image.bytes.size())};
+                 static_cast<int64_t>(image.bytes.size()), {}};
   std::snprintf(h.status, sizeof h.status, "%s", image.status.c_str());
+  image.seal.copy(h.seal, sizeof h.seal);
   const size_t used = sizeof h + image.bytes.size();
   std::vector<unsigned char> out((used + kResultBlock - 1) / kResultBlock * kResultBlock);
   std::memcpy(out.data(), &h, sizeof h);
@@ -333,7 +342,7 @@ std::vector<unsigned char> pack(const RunImage& image) {
 RunImage unpack(const std::vector<unsigned char>& message) {
   ResultHeader h;
   std::memcpy(&h, message.data(), sizeof h);
-  RunImage image{h.index, h.status, h.cpu_seconds, h.gamma, h.K_mu_w, {}};
+  RunImage image{h.index, h.status, h.cpu_seconds, h.gamma, h.K_mu_w, {}, std::string(h.seal, sizeof h.seal)};
   const auto begin = message.begin() + sizeof h;
   image.bytes.assign(begin, begin + h.image_bytes);
   return image;
