@@ -142,8 +142,8 @@ void write_whole(const fs::path& path, std::initializer_list<std::string_view> p
   fs::rename(tmp, path);
 }
 
-// Sealed like every HDF5 file fallens writes (file_seal.hpp), so a checkpoint damaged on disk is
-// refused on --resume and its run computed again, instead of being copied into the result.
+// Sealed like every HDF5 file fallens writes (file_seal.hpp), so that --resume removes a
+// checkpoint damaged on disk (its run counts as not done) instead of copying it into the result.
 void write_checkpoint(const fs::path& dir, const RunImage& image) {
   const std::string_view bytes(reinterpret_cast<const char*>(image.bytes.data()), image.bytes.size());
   write_whole(checkpoint_path(dir, image.index), {bytes, image.seal}, "checkpoint ");
@@ -171,7 +171,8 @@ std::set<int64_t> existing_checkpoints(const fs::path& dir, const std::vector<in
       // A damaged seal, or no HDF5 file. Removed, so that the run counts as not done everywhere
       // (assembling, the target's bookkeeping): run again, or left out by the target.
       std::fprintf(stderr, "[fallens] removed a checkpoint that cannot be used; its run is not done: %s\n", e.what());
-      fs::remove(p);
+      std::error_code ignored;  // one that cannot be removed is replaced when its run is stored
+      fs::remove(p, ignored);
     }
   }
   return found;
@@ -461,9 +462,6 @@ class Master {
 
 
  private:
-  // The runs the output holds if it is this ensemble's (and shard's) complete file (fewer than
-  // planned when target_standard_error left some out), else nothing. --resume promises to
-  // continue, never to replace: an existing output that is anything else is refused.
   struct HeldRuns {
     int64_t runs = 0, failed = 0;
   };
@@ -472,6 +470,9 @@ class Master {
     return failed > 0 ? "; " + std::to_string(failed) + " failed, see /runs/*/status" : "";
   }
 
+  // The runs the output holds if it is this ensemble's (and shard's) complete file (fewer than
+  // planned when target_standard_error left some out), else nothing. --resume promises to
+  // continue, never to replace: an existing output that is anything else is refused.
   std::optional<HeldRuns> runs_if_complete(const PlanInfo& info) {
     std::lock_guard lock(hdf5_mutex());
     if (!fs::exists(opt_.output)) return std::nullopt;
