@@ -480,8 +480,7 @@ class Master {
       return std::runtime_error(opt_.output + " " + what + ": --resume would replace it; remove it or choose another output");
     };
     // The seal first: a damaged file may no longer look like HDF5 at all.
-    if (check_seal(opt_.output) == SealState::broken)
-      throw refuse("is damaged (its bytes no longer match the CRC-32 seal fallens wrote at its end)");
+    if (h5::seal_is_broken(opt_.output)) throw refuse("is damaged (" + std::string(kBrokenSealReason) + ")");
     if (!h5::is_valid_hdf5(opt_.output)) throw refuse("is not an HDF5 file");
     h5::File f = h5::File::open_read(opt_.output);
     const h5::Group root = f.root();

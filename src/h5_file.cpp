@@ -70,37 +70,6 @@ std::string suffix(const std::string& reason) { return reason.empty() ? "" : ": 
   throw Error("h5: cannot " + action + " file '" + path + "'" + suffix(reason));
 }
 
-// Refuses a file whose seal (file_seal.hpp) no longer matches its bytes, before HDF5 reads any of
-// them. Each file is checked once while it stays the same file (device, inode, size, change
-// time): an ensemble opens a shard once per run it copies. fallens never changes a file it
-// reads; a change of the same size by another program within one tick of a coarse ctime
-// (kernels before 6.13) would go unseen by a process that had checked the file already.
-void verify_seal(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return;  // H5Fopen names the reason
-  struct Identity {
-    dev_t dev;
-    ino_t ino;
-    off_t size;
-    time_t sec;
-    long nsec;
-    bool operator==(const Identity&) const = default;
-  };
-  const Identity id{st.st_dev, st.st_ino, st.st_size, st.st_ctim.tv_sec, st.st_ctim.tv_nsec};
-  static std::mutex mutex;
-  static std::map<std::string, Identity> checked;
-  {
-    std::lock_guard lock(mutex);
-    if (const auto it = checked.find(path); it != checked.end() && it->second == id) return;
-  }
-  const SealState seal = check_seal(path);
-  if (seal == SealState::broken)
-    raise_file("open", path, "damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end");
-  if (seal == SealState::unreadable) return;  // H5Fopen names the reason; check again next time
-  std::lock_guard lock(mutex);
-  checked[path] = id;
-}
-
 // Absolute path of `name` below g, for messages only (so it must not throw itself).
 std::string object_path(const Group& g, const std::string& name) {
   if (name.starts_with('/')) return name;
@@ -558,7 +527,8 @@ File File::open_image(std::span<const unsigned char> bytes, const std::string& n
 
 File File::open_read(const std::string& path) {
   quiet();
-  verify_seal(path);
+  // Before HDF5 reads any of the file.
+  if (seal_is_broken(path)) raise_file("open", path, "damaged: " + std::string(kBrokenSealReason));
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) raise_file("open", path, hdf5_reason());
   return File(id, path);
@@ -679,6 +649,37 @@ void require_free_space(const std::string& path, uintmax_t bytes) {
   };
   throw Error("cannot write output '" + path + "': it needs about " + size_text(bytes) + " and '" +
               dir + "' has " + size_text(room.available) + " free");
+}
+
+// Each file is checked once while it stays the same file (device, inode, size, change time):
+// an ensemble opens a shard once per run it copies, and a caller that asks before open_read does
+// not make it read the file twice. fallens never changes a file it reads; a change of the same
+// size by another program within one tick of a coarse ctime (kernels before 6.13) would go unseen
+// by a process that had checked the file already.
+bool seal_is_broken(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;  // H5Fopen names the reason
+  struct Identity {
+    dev_t dev;
+    ino_t ino;
+    off_t size;
+    time_t sec;
+    long nsec;
+    bool operator==(const Identity&) const = default;
+  };
+  const Identity id{st.st_dev, st.st_ino, st.st_size, st.st_ctim.tv_sec, st.st_ctim.tv_nsec};
+  static std::mutex mutex;
+  static std::map<std::string, Identity> checked;
+  {
+    std::lock_guard lock(mutex);
+    if (const auto it = checked.find(path); it != checked.end() && it->second == id) return false;
+  }
+  const SealState seal = check_seal(path);
+  if (seal == SealState::broken) return true;
+  if (seal == SealState::unreadable) return false;  // H5Fopen names the reason; check again next time
+  std::lock_guard lock(mutex);
+  checked[path] = id;
+  return false;
 }
 
 bool is_valid_hdf5(const std::string& path) {

@@ -20,6 +20,10 @@ namespace fallens {
 inline constexpr std::string_view kSealTag = "\nfallens-seal crc32 ";
 inline constexpr size_t kSealSize = kSealTag.size() + 9;
 
+// Why a file with a broken seal is refused, as the messages say it.
+inline constexpr std::string_view kBrokenSealReason =
+    "its bytes no longer match the CRC-32 seal fallens wrote at its end";
+
 uint32_t crc32_of(std::span<const unsigned char> bytes, uint32_t crc = 0);
 std::string seal_for(std::span<const unsigned char> contents);  // the trailer for these bytes
 

@@ -164,6 +164,10 @@ void require_writable(const std::string& path);
 // the room first.
 void require_free_space(const std::string& path, uintmax_t bytes);
 
+// True if path ends with a seal (file_seal.hpp) that its bytes no longer match: damaged since
+// fallens wrote it. File::open_read refuses such a file. Never throws.
+bool seal_is_broken(const std::string& path);
+
 // True if path is an HDF5 file that opens read-only (a truncated file fails). Never throws or
 // prints.
 bool is_valid_hdf5(const std::string& path);
