@@ -32,6 +32,24 @@ compare() {
   res=$("$PY" "$ROOT/tools/compare_runs.py" "$1" "$2") || fail "per-run data differ: $1 vs $2: $res"
   [ "$res" = "identical: $3 runs" ] || fail "compare $1 $2: '$res', expected 'identical: $3 runs'"
 }
+# flip_byte FILE AT: one byte of FILE changed in place, at offset AT or, for "mid", in its
+# middle, as a disk or a transfer might damage it
+flip_byte() {
+  "$PY" -c 'import sys; p, at = sys.argv[1:]; b = bytearray(open(p, "rb").read()); b[len(b) // 2 if at == "mid" else int(at)] ^= 0x10; open(p, "wb").write(b)' "$1" "$2"
+}
+# resume_refused ENSEMBLE OUTPUT MESSAGE WHAT: --resume onto OUTPUT exits 2 saying exactly
+# MESSAGE and leaves the file as it was (WHAT names the case in failures)
+resume_refused() {
+  local before got
+  before=$(sha256sum "$2")
+  set +e
+  mpirun -n 2 "$FALLENS" "$1" -o "$2" --resume >refused.out 2>&1
+  got=$?
+  set -e
+  [ "$got" -eq 2 ] || fail "$4: exit $got, expected 2: $(cat refused.out)"
+  grep -qxF "$3" refused.out || fail "$4: $(cat refused.out)"
+  [ "$(sha256sum "$2")" = "$before" ] || fail "$4 changed it"
+}
 # the number of runs `fallens plan` gives for an ensemble ("total: N runs")
 plan_runs() { "$FALLENS" plan "$1" | tail -1 | sed -n 's/^total: \([0-9]\+\) runs$/\1/p'; }
 N_TINY=$(plan_runs "$TINY")
@@ -71,7 +89,7 @@ done_before=$(find killed.h5.d -name "run-*.h5" | wc -l)
 # One checkpoint damaged on disk (a byte in its middle): its seal no longer matches, so the
 # resume says so and computes that run again; the file still equals an uninterrupted run's.
 damaged=$(find killed.h5.d -name "run-*.h5" | sort | head -n 1)
-"$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[len(b) // 2] ^= 0x10; open(p, "wb").write(b)' "$damaged"
+flip_byte "$damaged" mid
 mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >resume.out 2>resume.log || fail "resume exit $?"
 grep -q "resuming, $((done_before - 1)) of 24 runs already done" resume.out || fail "resume did not reuse the $((done_before - 1)) intact checkpoints: $(cat resume.out)"
 grep -qF "[fallens] removed a checkpoint that cannot be used; its run is not done: h5: cannot open file '$damaged': damaged: its bytes no longer match the CRC-32 seal fallens wrote at its end" resume.log \
@@ -83,26 +101,14 @@ mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 --resume >again.out 2>&1 || fail
 grep -qxF "fallens: killed.h5 is already complete (24 of 24 planned runs)" again.out || fail "a complete file was not recognised"
 # A complete output damaged since (here its HDF5 signature) is named as damaged, and left alone.
 cp killed.h5 damaged.h5
-"$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[2] ^= 0x10; open(p, "wb").write(b)' damaged.h5
-sum_damaged=$(sha256sum damaged.h5)
-set +e
-mpirun -n 2 "$FALLENS" longer.yaml -o damaged.h5 --resume >damaged.out 2>&1
-got=$?
-set -e
-[ "$got" -eq 2 ] || fail "--resume onto a damaged output: exit $got, expected 2: $(cat damaged.out)"
-grep -qxF "fallens: damaged.h5 is damaged (its bytes no longer match the CRC-32 seal fallens wrote at its end): --resume would replace it; remove it or choose another output" damaged.out \
-  || fail "--resume onto a damaged output: $(cat damaged.out)"
-[ "$(sha256sum damaged.h5)" = "$sum_damaged" ] || fail "--resume onto a damaged output changed it"
+flip_byte damaged.h5 2
+resume_refused longer.yaml damaged.h5 \
+  "fallens: damaged.h5 is damaged (its bytes no longer match the CRC-32 seal fallens wrote at its end): --resume would replace it; remove it or choose another output" \
+  "--resume onto a damaged output"
 # --resume continues, it never replaces: another ensemble's file is refused and left as it was.
-sum_before=$(sha256sum killed.h5)
-set +e
-mpirun -n 2 "$FALLENS" "$TINY" -o killed.h5 --resume >other.out 2>&1
-got=$?
-set -e
-[ "$got" -eq 2 ] || fail "--resume onto another ensemble's file: exit $got, expected 2: $(cat other.out)"
-grep -qxF "fallens: killed.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" other.out \
-  || fail "--resume onto another ensemble's file: $(cat other.out)"
-[ "$(sha256sum killed.h5)" = "$sum_before" ] || fail "--resume onto another ensemble's file changed it"
+resume_refused "$TINY" killed.h5 \
+  "fallens: killed.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" \
+  "--resume onto another ensemble's file"
 
 echo "== 3. a failing run is recorded, the rest finish"
 cat > failing.yaml <<YAML
