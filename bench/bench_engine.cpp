@@ -63,9 +63,10 @@ struct SizeFigures { double events_per_s, bytes_per_particle, setup_s; int64_t n
 static SizeFigures run_size(int64_t n_target, double timed_per_particle) {
   Scene s = paper_scene();
   const double d = s.particles.diameter, sp = s.protocol.lattice_spacing;
-  // 80 layers hold 40 even rows of k and 40 odd rows of k - 1: N = 40 (2k - 1).
+  // A width of k s + d holds k particles in every row, the odd rows' s/2 shift included (the
+  // lattice is centred, 0.25 d from each wall): 80 layers hold N = 80 k (10^6 for k = 12500).
   const int64_t k = std::max<int64_t>(2, (n_target / 40 + 1) / 2);
-  s.width = (static_cast<double>(k - 1) * sp + sp) * d + d;  // k per even row, k-1 per odd row
+  s.width = (static_cast<double>(k - 1) * sp + sp) * d + d;
   s.particles.count = lattice_count(s.width, d, sp, 80);
   s.protocol.t_relax = 10.0;  // stay in the elastic relaxation phase throughout
   s.protocol.t_end = 0.0;

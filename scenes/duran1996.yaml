@@ -46,7 +46,7 @@ measure:
     window: 0.01
     profile_times: [0.02, 0.04, 0.06, 0.08]
     series_dt: 1e-4   # the time series the pressure spectra are made from
-  top: {dt: 5e-4}     # Fig. 6: h_top(t), fitted by h_top(0) - Gamma g t^2 / 2 (Eq. 7)
+  top: {dt: 5e-4}     # Fig. 6: h_top(t); Gamma (Eq. 7) is fitted to the centre of mass, h_cm(t)
   # III: blocks are clusters of particles bonded when their gap is below bond_gap_d
   # (0.05 d: the loosened bands of the falling pile open to a few hundredths of d)
   cracks: {dt: 1e-3, bin_height_d: 1, bond_gap_d: 0.05, min_gap_d: 1}

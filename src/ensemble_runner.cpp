@@ -185,6 +185,7 @@ struct PlanInfo {  // what the final file needs to know of the plan
   std::string shard;  // "I/N" or ""
   std::string target_quantity;  // target_standard_error, "" if none
   double target_value = 0.0;
+  int64_t merged_files = 0;  // fallens merge: how many shard files; 0 for an ensemble's own output
 };
 
 double target_quantity_of(const RunImage& image, const std::string& quantity) {
@@ -264,6 +265,8 @@ int64_t assemble(const std::string& output, const PlanInfo& info,
   root.set_attr("planned_runs", info.planned_runs);
   root.set_attr("runs_present", static_cast<int64_t>(sources.size()));
   if (!info.shard.empty()) root.set_attr("shard", info.shard);
+  // So that an incomplete merge is told to take the missing shards, not to --resume.
+  if (info.merged_files > 0) root.set_attr("merged_files", info.merged_files);
   h5::Group ens = root.create_group("ensemble");
   ens.write_string("yaml", info.yaml_text);
   ens.set_attr("fingerprint", info.fingerprint);
@@ -748,6 +751,10 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
     std::lock_guard lock(hdf5_mutex());
     h5::File f = h5::File::open_read(path);
     const h5::Group root = f.root();
+    if (!root.has("ensemble") || !root.has("runs"))
+      throw std::runtime_error("'" + path + "' is not an ensemble file" +
+                               (root.has("h5md") ? " (a 'fallens run' file): merge takes the files of fallens ENSEMBLE --shard I/N"
+                                                 : ": merge takes the files of fallens ENSEMBLE --shard I/N"));
     const h5::Group ens = root.open_group("ensemble");
     const std::string fp = ens.attr_string("fingerprint");
     if (info.fingerprint.empty()) {
@@ -777,6 +784,7 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
     }
   }
   std::sort(sources.begin(), sources.end());
+  info.merged_files = static_cast<int64_t>(shards.size());
   bool complete = static_cast<int64_t>(sources.size()) == info.planned_runs;
   std::vector<double> left_out_cpu;
   if (!info.target_quantity.empty() && !info.point_labels.empty()) {

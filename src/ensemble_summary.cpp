@@ -73,6 +73,7 @@ Histogram histogram(std::span<const double> edges, std::span<const double> value
 // The per-point fall statistics gathered in index order.
 struct FallSamples {
   std::vector<double> gamma, K_mu_w, S0;
+  std::vector<double> window_shift;  // gamma_half - gamma
   std::vector<double> cumulative_cpu;  // CPU of the point's runs so far, at each gamma sample
 };
 
@@ -98,6 +99,7 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
       fall.gamma.push_back(r.fall.gamma);
       fall.S0.push_back(r.fall.S0);
       fall.cumulative_cpu.push_back(cpu);
+      if (std::isfinite(r.fall.gamma_half)) fall.window_shift.push_back(r.fall.gamma_half - r.fall.gamma);
     }
     if (std::isfinite(r.fall.K_mu_w)) fall.K_mu_w.push_back(r.fall.K_mu_w);
 
@@ -147,6 +149,8 @@ void summarize_point(PointSummary& s, std::span<const RunRecord* const> runs,
   s.K_mu_w_mean = mean_or_nan(fall.K_mu_w);
   s.K_mu_w_stderr = standard_error(fall.K_mu_w);
   s.S0_mean = mean_or_nan(fall.S0);
+  s.window_shift_mean = mean_or_nan(fall.window_shift);
+  s.window_shift_stderr = standard_error(fall.window_shift);
   S0_sd = fall.S0.size() < 2 ? 0.0 : sample_sd(fall.S0);
   const int64_t stable_with_height = s.stable_cracks - s.stable_without_height;
   s.fraction_stable_below_half =

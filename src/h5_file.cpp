@@ -525,12 +525,18 @@ File File::open_image(std::span<const unsigned char> bytes, const std::string& n
   return File(id, name);
 }
 
+std::string last_error_reason() { return hdf5_reason(); }
+
 File File::open_read(const std::string& path) {
   quiet();
   // Before HDF5 reads any of the file.
   if (seal_is_broken(path)) raise_file("open", path, "damaged: " + std::string(kBrokenSealReason));
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) raise_file("open", path, hdf5_reason());
+  if (id < 0) {
+    // HDF5's words for a file that is something else; the python tools say it the same way.
+    const std::string reason = hdf5_reason();
+    raise_file("open", path, reason.find("signature not found") != std::string::npos ? "not an HDF5 file" : reason);
+  }
   return File(id, path);
 }
 
@@ -627,9 +633,8 @@ void require_writable(const std::string& path) {
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0 && errno == ENAMETOOLONG)
     fail("the name is too long for the file system (with the temporary suffix '.partial-<pid>')");
-  if (fd < 0)
-    fail("directory '" + dir + "' is not writable (" + std::generic_category().message(errno) +
-         ")");
+  if (fd < 0)  // the reason as the system gives it: procfs says ENOENT, a read-only mount EROFS
+    fail("cannot create a file in directory '" + dir + "' (" + std::generic_category().message(errno) + ")");
   ::close(fd);
   ::unlink(probe.c_str());
 }

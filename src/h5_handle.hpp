@@ -4,6 +4,7 @@
 // the wrapper does not offer (attributes on datasets, string arrays, hard links).
 #include <hdf5.h>
 
+#include <string>
 #include <utility>
 
 namespace fallens::h5 {
@@ -25,5 +26,9 @@ class Handle {
   hid_t id_;
   herr_t (*close_)(hid_t);
 };
+
+// The most specific message on HDF5's error stack after a failed call ("" if none); the next
+// HDF5 call clears it, so read it first.
+std::string last_error_reason();
 
 }  // namespace fallens::h5

@@ -68,7 +68,15 @@ ParticleArrays build_initial_state(const Scene& scene) {
   const bool columns = rows.odd == 0;
   const double row_height = columns ? s : s * std::sqrt(3.0) / 2.0;
   const double gap = wall_gap(scene.width, d, scene.protocol.lattice_spacing);
-  const double x0 = a + gap, y0 = a + 0.5 * (s - d);
+  // The lattice is centred: a width that is not a whole number of spacings leaves room beside
+  // the last particle of the longest row, split between the two walls so that neither side is
+  // packed tighter. Widths that fit whole spacings (the paper's 20.2 d) leave none, and a
+  // round-off remainder moves nothing.
+  const double last_even = a + gap + static_cast<double>(rows.even - 1) * s;
+  const double last_odd = columns ? last_even : a + gap + 0.5 * s + static_cast<double>(rows.odd - 1) * s;
+  const double room_beyond = (scene.width - a - std::max(last_even, last_odd)) - gap;
+  const double centring = room_beyond > 1e-9 * d ? 0.5 * room_beyond : 0.0;
+  const double x0 = a + gap + centring, y0 = a + 0.5 * (s - d);
   for (int64_t row = 0; static_cast<int64_t>(p.x.size()) < n; ++row) {
     const bool odd = !columns && row % 2 == 1;
     const int64_t in_row = odd ? rows.odd : rows.even;

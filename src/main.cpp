@@ -103,7 +103,7 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
   return -1;
 }
 
-void print_run_summary(const RunResult& r, const std::string& output) {
+void print_run_summary(const RunResult& r, double diameter, const std::string& output) {
   const int64_t events = r.pair_collisions + r.wall_collisions + r.piston_collisions;
   std::printf("\nstatus          %s%s%s\n", r.status.c_str(), r.message.empty() ? "" : ": ", r.message.c_str());
   if (std::isfinite(r.v_rms_t0) && r.v_rms_relaxed != r.v_rms_t0)
@@ -113,11 +113,19 @@ void print_run_summary(const RunResult& r, const std::string& output) {
   // The fit's standard errors treat the residuals as independent; they are a smooth misfit
   // (lag-1 correlation 0.99 in the paper's scene), and seeds scatter Gamma 6-9 times more
   // than one run's error says. So they are not shown as the error of Gamma.
-  if (r.fall.points > 0)
+  if (r.fall.points > 0) {
     std::printf("Gamma           %.4f  (fit to t = %.3f s, S0 = %.2f; fit s.e. %.4f, assuming independent residuals)\n"
                 "K mu_w          %.4f  (Eq. 7; fit s.e. %.4f)\n"
                 "                their error is the spread over seeds: run an ensemble\n",
                 r.fall.gamma, r.fall.t_fit_end, r.fall.S0, r.fall.gamma_stderr, r.fall.K_mu_w, r.fall.K_mu_w_stderr);
+    // Eq. 7's Gamma is constant; the ED pile's grows smaller as wall friction builds up, so the
+    // fit depends on its window by more than any error above says.
+    if (std::isfinite(r.fall.gamma_half))
+      std::printf("                fitted to t = %.3f s: Gamma %.4f, %+.4f: Eq. 7 takes Gamma constant,\n"
+                  "                and this pile's is not (rms misfit of h_cm %.2g d)\n",
+                  0.5 * r.fall.t_fit_end, r.fall.gamma_half, r.fall.gamma_half - r.fall.gamma,
+                  r.fall.rms_residual / diameter);
+  }
   if (!r.cracks.empty() || !r.blocks.t.empty()) {
     const auto lasting = std::count_if(r.cracks.begin(), r.cracks.end(), [](const Crack& c) { return c.lasting; });
     std::printf("cracks          %zu (%td lasting >= 0.4 sqrt(d/g))\n", r.cracks.size(), lasting);
@@ -206,7 +214,7 @@ int cmd_run(int argc, char** argv) {
   if (options.progress) std::fprintf(stderr, "\n");
   const char* user = std::getenv("USER");
   write_run_file(output, result, scene_to_yaml(scene), run_file_info(scene, user ? user : "unknown"));
-  print_run_summary(result, output);
+  print_run_summary(result, scene.particles.diameter, output);
   if (result.status == "interrupted") return exit_code_for_signal(g_run_signal);
   return result.status == "ok" ? kExitOk : kExitRunsFailed;
 }
@@ -251,8 +259,14 @@ int cmd_summary(int argc, char** argv) {
     throw std::invalid_argument(path + ": no /summary group: not an ensemble file" +
                                 std::string(root.has("h5md") ? " (a 'fallens run' file: see tools/plot_run.py)" : ""));
   const int64_t present = root.attr_int("runs_present"), planned = root.attr_int("planned_runs");
+  // Only checkpoints in OUTPUT.d/ resume an ensemble: a merge lacking shards is completed by
+  // merging again with them.
+  const std::string incomplete =
+      root.has_attr("merged_files") ? ", incomplete (merge again with the missing shards)"
+      : root.has_attr("shard")      ? ", incomplete (resume with --resume --shard " + root.attr_string("shard") + ")"
+                                    : ", incomplete (resume with --resume)";
   std::cout << path << ": ensemble '" << root.attr_string("ensemble") << "', " << present << " of " << planned
-            << " runs" << (root.attr_int("complete") != 0 ? "" : ", incomplete (resume with --resume)") << "\n"
+            << " runs" << (root.attr_int("complete") != 0 ? "" : incomplete) << "\n"
             << format_summary(read_summary(root.open_group("summary")));
   return kExitOk;
 }

@@ -114,7 +114,7 @@ StopReason run_to_end(Engine& engine, double t_end, const RunOptions& options, C
 // ("80 layers so that S0 ~ 3.5"), not h_top(0), which flyers raise by a few d.
 FallSummary summarise_fall(const TopResult& top, double t_fit_end, const Scene& scene) {
   FallSummary f;
-  f.gamma = f.gamma_stderr = f.K_mu_w = f.K_mu_w_stderr = f.S0 = f.h0 = kNaN;
+  f.gamma = f.gamma_stderr = f.K_mu_w = f.K_mu_w_stderr = f.S0 = f.h0 = f.gamma_half = f.rms_residual = kNaN;
   f.t_fit_end = t_fit_end;
   if (top.t.empty() || top.t.front() != 0.0) return f;
   f.h0 = initial_pile_height(scene);
@@ -125,6 +125,8 @@ FallSummary summarise_fall(const TopResult& top, double t_fit_end, const Scene& 
   f.K_mu_w = fit.K_mu_w;
   f.K_mu_w_stderr = fit.K_mu_w_stderr;
   f.points = fit.points;
+  f.rms_residual = fit.rms_residual;
+  f.gamma_half = fit_fall(top.t, top.h_cm, scene.gravity, f.S0, 0.5 * t_fit_end, top.v_cm.front()).gamma;
   return f;
 }
 
@@ -149,7 +151,8 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
   }
   if (m.energy) {
     r.energy = m.energy->result();
-    r.energy_residual = r.energy.max_residual;
+    // No sample, no balance: NaN as when energy is not measured, not a perfect 0.
+    r.energy_residual = r.energy.t.empty() ? kNaN : r.energy.max_residual;
   }
   if (m.snapshots) r.snapshots = m.snapshots->result();
   const double t_run_end = std::min(r.end_time, scene.protocol.t_end);

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <concepts>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -33,6 +34,7 @@ class Writer {
   void vec(const char* name, const std::vector<double>& v) { g_.write(name, v); }
   void table(const char* name, const Table& t) { g_.write_matrix(name, t.data, t.rows, t.cols); }
   void real(const char* name, double x) { g_.set_attr(name, x); }
+  void later_real(const char* name, double x) { g_.set_attr(name, x); }
   void count(const char* name, int64_t n) { g_.set_attr(name, n); }
   void text(const char* name, const std::string& s) { g_.set_attr(name, s); }
 
@@ -51,6 +53,10 @@ class Reader {
     t.data = std::move(m.data);
   }
   void real(const char* name, double& x) { x = g_.attr_double(name); }
+  // An indicator added after the first files were written: NaN in those.
+  void later_real(const char* name, double& x) {
+    x = g_.has_attr(name) ? g_.attr_double(name) : std::numeric_limits<double>::quiet_NaN();
+  }
   template <std::integral T>
   void count(const char* name, T& n) {
     const int64_t v = g_.attr_int(name);
@@ -170,6 +176,8 @@ void indicators(Io& io, R& r) {
   io.real("fall_h0", r.fall.h0);
   io.real("fall_t_fit_end", r.fall.t_fit_end);
   io.count("fall_points", r.fall.points);
+  io.later_real("fall_gamma_half", r.fall.gamma_half);
+  io.later_real("fall_rms_residual", r.fall.rms_residual);
 }
 
 // Machine-dependent values: the only thing two runs of one scene and seed may differ in.
@@ -191,8 +199,12 @@ void timing(Io& io, R& r) {
 
 using Hid = h5::Handle;
 
-[[noreturn]] void fail(const h5::Group& g, const std::string& what) {
-  throw h5::Error("h5: cannot " + what + " in '" + g.file_path() + "'");
+// HDF5's reason is read first: naming the object (H5Iget_name) is an HDF5 call, which clears
+// the error stack, so `what` is built after it.
+template <class What>
+[[noreturn]] void fail(const h5::Group& g, What&& what) {
+  const std::string reason = h5::last_error_reason();
+  throw h5::Error("h5: cannot " + what() + " in '" + g.file_path() + "'" + (reason.empty() ? "" : ": " + reason));
 }
 
 std::string below(const h5::Group& g, const std::string& name) {
@@ -208,15 +220,15 @@ void write_rank3(h5::Group& g, const std::string& name, const std::vector<double
   Hid d(H5Dcreate2(g.raw_id(), name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
                    H5P_DEFAULT, H5P_DEFAULT),
         H5Dclose);
-  if (!space || !d) fail(g, "create dataset '" + below(g, name) + "'");
+  if (!space || !d) fail(g, [&] { return "create dataset '" + below(g, name) + "'"; });
   if (!data.empty() &&
       H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
-    fail(g, "write dataset '" + below(g, name) + "'");
+    fail(g, [&] { return "write dataset '" + below(g, name) + "'"; });
 }
 
 std::vector<double> read_rank3(const h5::Group& g, const std::string& name, Dims3& dims) {
   Hid d(H5Dopen2(g.raw_id(), name.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!d) fail(g, "open dataset '" + below(g, name) + "'");
+  if (!d) fail(g, [&] { return "open dataset '" + below(g, name) + "'"; });
   Hid space(H5Dget_space(d.get()), H5Sclose);
   Hid type(H5Dget_type(d.get()), H5Tclose);
   if (H5Sget_simple_extent_ndims(space.get()) != 3 || H5Tget_class(type.get()) != H5T_FLOAT)
@@ -225,7 +237,7 @@ std::vector<double> read_rank3(const h5::Group& g, const std::string& name, Dims
   std::vector<double> out(dims[0] * dims[1] * dims[2]);
   if (!out.empty() &&
       H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-    fail(g, "read dataset '" + below(g, name) + "'");
+    fail(g, [&] { return "read dataset '" + below(g, name) + "'"; });
   return out;
 }
 
@@ -234,7 +246,7 @@ void put_attr(const h5::Group& g, const std::string& name, hid_t file_type, hid_
   Hid a(H5Acreate2(g.raw_id(), name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT),
         H5Aclose);
   if (!a || H5Awrite(a.get(), mem_type, data) < 0)
-    fail(g, "write attribute '" + name + "' of '" + g.path() + "'");
+    fail(g, [&] { return "write attribute '" + name + "' of '" + g.path() + "'"; });
 }
 
 void int_array_attr(const h5::Group& g, const std::string& name, const std::vector<int>& v) {
@@ -255,7 +267,7 @@ void fixed_string_attr(const h5::Group& g, const std::string& name,
   if (!type || H5Tset_size(type.get(), width) < 0 ||
       H5Tset_strpad(type.get(), H5T_STR_NULLTERM) < 0 ||
       H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0)
-    fail(g, "make a string type for attribute '" + name + "'");
+    fail(g, [&] { return "make a string type for attribute '" + name + "'"; });
   const hsize_t n = values.size();
   Hid space(array ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_SCALAR), H5Sclose);
   put_attr(g, name, type.get(), type.get(), space.get(), packed.data());
@@ -268,7 +280,7 @@ void hard_link(h5::Group& root, const std::string& target, const std::string& li
   if (!lcpl || H5Pset_create_intermediate_group(lcpl.get(), 1) < 0 ||
       H5Lcreate_hard(root.raw_id(), target.c_str(), root.raw_id(), link.c_str(), lcpl.get(),
                      H5P_DEFAULT) < 0)
-    fail(root, "link '" + link + "' to '" + target + "'");
+    fail(root, [&] { return "link '" + link + "' to '" + target + "'"; });
 }
 
 // ------------------------------------------------------------------- cracks

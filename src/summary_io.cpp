@@ -59,6 +59,8 @@ void write_point(h5::Group& g, const PointSummary& p) {
   g.set_attr("K_mu_w_mean", p.K_mu_w_mean);
   g.set_attr("K_mu_w_stderr", p.K_mu_w_stderr);
   g.set_attr("S0_mean", p.S0_mean);
+  g.set_attr("window_shift_mean", p.window_shift_mean);
+  g.set_attr("window_shift_stderr", p.window_shift_stderr);
   g.set_attr("cracks_total", p.cracks_total);
   g.set_attr("stable_cracks", p.stable_cracks);
   g.set_attr("stable_below_half", p.stable_below_half);
@@ -101,6 +103,10 @@ PointSummary read_point(const h5::Group& g) {
   p.K_mu_w_mean = g.attr_double("K_mu_w_mean");
   p.K_mu_w_stderr = g.attr_double("K_mu_w_stderr");
   p.S0_mean = g.attr_double("S0_mean");
+  // Files of 0.4 and earlier have no window shift: NaN (unknown).
+  for (auto [name, field] : {std::pair{"window_shift_mean", &p.window_shift_mean},
+                             std::pair{"window_shift_stderr", &p.window_shift_stderr}})
+    *field = g.has_attr(name) ? g.attr_double(name) : std::numeric_limits<double>::quiet_NaN();
   p.cracks_total = g.attr_int("cracks_total");
   p.stable_cracks = g.attr_int("stable_cracks");
   p.stable_below_half = g.attr_int("stable_below_half");
@@ -282,6 +288,15 @@ std::string format_summary(const EnsembleSummary& s) {
     std::snprintf(line, sizeof line, "  se(Gamma) %-*s %.2g after %.3g CPU s -> %.2g after %.3g CPU s\n",
                   int(label_width), shown_label(p, label_width).c_str(),
                   se.front(), p.cumulative_cpu_seconds.front(), se.back(), p.cumulative_cpu_seconds.back());
+    out += line;
+  }
+  // The fit window's share of Gamma (Eq. 7 takes Gamma constant; the ED pile's is not): the
+  // mean shift when each run is fitted over the first half of its window.
+  for (const PointSummary& p : s.points) {
+    if (!std::isfinite(p.window_shift_mean)) continue;
+    std::snprintf(line, sizeof line, "  window    %-*s Gamma changes by %s with half the fit window\n",
+                  int(label_width), shown_label(p, label_width).c_str(),
+                  value_with_error(p.window_shift_mean, p.window_shift_stderr, 3).c_str());
     out += line;
   }
   // Both errors of alpha: the jackknife over runs (seed-to-seed scatter and correlated bins in)

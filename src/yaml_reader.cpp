@@ -325,12 +325,22 @@ static size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
+// A key without its underscores, in lower case: the schema spells mu_w but beta0w, and a key
+// that differs from an allowed one only so (muw, Mu_W) is that key, before any closer edit
+// (muw is one edit from mu too, the particles' friction, not the walls').
+static std::string folded(std::string_view key) {
+  std::string out;
+  for (const char c : key)
+    if (c != '_') out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
 static std::string unknown_key_reason(std::string_view key,
                                       std::span<const std::string_view> allowed) {
   std::string_view best;
   size_t best_distance = 3;  // a closer match than this is a likely typo
   for (const auto candidate : allowed) {
-    const size_t d = edit_distance(key, candidate);
+    const size_t d = folded(key) == folded(candidate) ? 0 : edit_distance(key, candidate);
     if (d < best_distance) best_distance = d, best = candidate;
   }
   if (!best.empty()) return "unknown key, did you mean '" + std::string(best) + "'?";

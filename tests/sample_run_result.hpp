@@ -193,6 +193,8 @@ inline RunResult full_sample_run(const Scene& scene) {
   r.fall.S0 = h0 / scene.width;
   r.fall.t_fit_end = 0.021;
   r.fall.points = 43;
+  r.fall.gamma_half = gamma_top + 0.03;
+  r.fall.rms_residual = 2.5e-4;
   return r;
 }
 

@@ -285,6 +285,31 @@ TEST(InitialState, PaperLatticeHas39ParticlesPerTwoRows) {
   EXPECT_EQ(lattice_layers(20.2, 1.0, 1.01, 1562), 81);
 }
 
+// The lattice is centred between the walls: the gaps beside the two walls are equal, for the
+// longer of the two kinds of rows, whatever the width (it used to put all the leftover width on
+// the right: 0.005 d against 0.305 d at L = 20.5 d). Rows stay a half spacing apart.
+TEST(InitialState, LatticeIsCentredBetweenTheWalls) {
+  for (const double width_d : {20.2, 20.5, 24.0, 20.7, 1.5}) {
+    Scene s = small_pile(200, width_d);
+    const double d = s.particles.diameter, a = 0.5 * d, sp = s.protocol.lattice_spacing * d;
+    const auto rows = lattice_rows(s.width, d, s.protocol.lattice_spacing);
+    s.particles.count = rows.even + rows.odd;
+    const ParticleArrays p = build_initial_state(s);
+    const double left = *std::min_element(p.x.begin(), p.x.end()) - a;
+    const double right = s.width - a - *std::max_element(p.x.begin(), p.x.end());
+    EXPECT_NEAR(left, right, 1e-12 * d) << "L = " << width_d << " d";
+    EXPECT_GE(left, 0.5 * (s.protocol.lattice_spacing - 1.0) * d - 1e-12 * d) << "L = " << width_d << " d";
+    if (rows.odd > 0) {  // the first odd row starts a half spacing right of the first even one
+      EXPECT_NEAR(p.x[static_cast<size_t>(rows.even)] - p.x[0], 0.5 * sp, 1e-12 * d) << "L = " << width_d << " d";
+    }
+  }
+  // The paper's width fits whole spacings: nothing moves, to the bit (0.005 d beside each wall).
+  Scene paper = small_pile(39, 20.2);
+  const ParticleArrays p = build_initial_state(paper);
+  const double d = paper.particles.diameter;
+  EXPECT_EQ(p.x[0], 0.5 * d + 0.5 * (paper.protocol.lattice_spacing - 1.0) * d);
+}
+
 TEST(InitialState, VelocitiesAreUniformInRangeAndSeeded) {
   Scene s = small_pile(2000, 40.4);
   const ParticleArrays p = build_initial_state(s);

@@ -92,6 +92,7 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
     for (auto [x, y] : {std::pair{p.gamma_mean, q.gamma_mean}, {p.gamma_stderr, q.gamma_stderr},
                         {p.K_mu_w_mean, q.K_mu_w_mean}, {p.K_mu_w_stderr, q.K_mu_w_stderr},
                         {p.S0_mean, q.S0_mean},
+                        {p.window_shift_mean, q.window_shift_mean}, {p.window_shift_stderr, q.window_shift_stderr},
                         {p.fraction_stable_below_half, q.fraction_stable_below_half},
                         {p.psd_alpha, q.psd_alpha}, {p.psd_alpha_stderr, q.psd_alpha_stderr},
                         {p.psd_alpha_jackknife_stderr, q.psd_alpha_jackknife_stderr},
@@ -176,6 +177,24 @@ TEST(Summarize, MeansAndStandardErrorsMatchHandComputation) {
   EXPECT_DOUBLE_EQ(p.S0_mean, 2.0);
   EXPECT_EQ(e.runs, 3);
   EXPECT_DOUBLE_EQ(e.cpu_seconds, 3.0);
+}
+
+// The fit window's share: the mean and standard error over runs of gamma_half - gamma, from the
+// runs with both (a file of 0.4 has no gamma_half).
+TEST(Summarize, FitWindowShiftIsTheMeanOverRunsWithBothFits) {
+  std::vector<RunResult> runs{fall_run(0.80, 2.0), fall_run(0.90, 2.0), fall_run(0.85, 2.0)};
+  runs[0].fall.gamma_half = 0.86;
+  runs[1].fall.gamma_half = 0.98;
+  const PointSummary p = summarize(records(runs), one_point).points[0];
+  EXPECT_NEAR(p.window_shift_mean, 0.07, 1e-15);  // (0.06 + 0.08) / 2
+  EXPECT_NEAR(p.window_shift_stderr, 0.01, 1e-15);  // sd 0.01 sqrt(2), over sqrt(2)
+  EXPECT_NE(format_summary(summarize(records(runs), one_point))
+                .find("\n  window    geometry.layers=80 Gamma changes by 0.070 +- 0.010 with half the fit window\n"),
+            std::string::npos);
+  for (RunResult& r : runs) r.fall.gamma_half = std::nan("");
+  const PointSummary none = summarize(records(runs), one_point).points[0];
+  EXPECT_TRUE(std::isnan(none.window_shift_mean));
+  EXPECT_EQ(format_summary(summarize(records(runs), one_point)).find("  window "), std::string::npos);
 }
 
 TEST(Summarize, RunsWithoutAFitAreLeftOutOfTheMeans) {
@@ -626,6 +645,7 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
   for (size_t i = 0; i < a.results.size(); ++i) {
     a.results[i].cracks = {crack(0.1 * double(i % 9), i % 3 != 0, 0.01)};
     a.results[i].cracks[0].lasting = i % 2 == 0;  // heights 0, 0.2, 0.4, 0.6, 0.8
+    a.results[i].fall.gamma_half = a.results[i].fall.gamma + 0.01 * double(1 + i % 4);
     if (i < 3) {
       a.results[i].pressure.series_dt = 1e-3;
       // Distinct frequencies: spectra of different shape, a jackknife error of alpha above 0.
@@ -655,6 +675,8 @@ TEST_F(SummaryFile, WriteReadRoundTrip) {
   ASSERT_TRUE(std::isnan(s.points[3].psd_stderr[1]));
   ASSERT_GT(s.points[0].psd_alpha_jackknife_stderr, 0.0);  // a value, and the NaN of one run
   ASSERT_TRUE(std::isnan(s.points[3].psd_alpha_jackknife_stderr));
+  ASSERT_GT(s.points[0].window_shift_stderr, 0.0);  // a value, and the NaN of a run without one
+  ASSERT_TRUE(std::isnan(s.points[3].window_shift_mean));
   {
     h5::File f = h5::File::create(path("s.h5"));
     h5::Group g = f.root().create_group("summary");
@@ -692,7 +714,9 @@ TEST_F(SummaryFile, WriteReadRoundTrip) {
 
 // A summary written before psd_alpha_jackknife_stderr existed lacks the attribute: it reads,
 // with NaN there and everything else as written.
-TEST_F(SummaryFile, ASummaryWithoutTheJackknifeErrorReadsWithNaN) {
+// A summary written before the jackknife error, or the fit-window shift (0.4 and earlier), was
+// added lacks them: they read as NaN.
+TEST_F(SummaryFile, ASummaryWithoutTheLaterFiguresReadsWithNaN) {
   std::vector<RunResult> storage;
   AspectEnsemble a;
   const EnsembleSummary s = rich_summary(storage, a);
@@ -709,12 +733,15 @@ TEST_F(SummaryFile, ASummaryWithoutTheJackknifeErrorReadsWithNaN) {
       const h5::Group g = points.open_group(name);
       ASSERT_TRUE(g.has_attr("psd_alpha_jackknife_stderr")) << name;
       ASSERT_GE(H5Adelete(g.raw_id(), "psd_alpha_jackknife_stderr"), 0) << name;
+      ASSERT_GE(H5Adelete(g.raw_id(), "window_shift_mean"), 0) << name;
+      ASSERT_GE(H5Adelete(g.raw_id(), "window_shift_stderr"), 0) << name;
     }
   }
   const h5::File f = h5::File::open_read(path("old.h5"));
   const EnsembleSummary back = read_summary(f.root().open_group("summary"));
   EnsembleSummary expected = s;
-  for (PointSummary& p : expected.points) p.psd_alpha_jackknife_stderr = std::nan("");
+  for (PointSummary& p : expected.points)
+    p.psd_alpha_jackknife_stderr = p.window_shift_mean = p.window_shift_stderr = std::nan("");
   expect_same_summary(back, expected);
   // The report falls back on the fit's error, and says so.
   const PointSummary& p0 = back.points[0];
@@ -749,11 +776,15 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   const auto with_alpha = std::count_if(s.points.begin(), s.points.end(),
                                         [](const PointSummary& p) { return p.psd_alpha_valid; });
   EXPECT_EQ(with_alpha, 2);  // point 0 (3 runs with a spectrum) and point 7 (one)
+  const auto with_window = std::count_if(s.points.begin(), s.points.end(), [](const PointSummary& p) {
+    return std::isfinite(p.window_shift_mean);
+  });
+  EXPECT_EQ(with_window, 3);  // the three aspect ratios
   // header, points, one line for the point with a crack without a height, fit, the point the
   // weighted fit left out, one error-against-CPU-time line per point with a history, one line
-  // of the errors of alpha per point with an alpha, totals and the CPU of the run a target
-  // left out
-  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + with_alpha + 1 + 1);
+  // of the fit window's share per point with one, of the errors of alpha per point with an
+  // alpha, totals and the CPU of the run a target left out
+  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + with_window + with_alpha + 1 + 1);
   // alpha's row shows the jackknife error; its own line both, or the fit's alone for one run.
   const PointSummary &p0 = s.points[0], &p7 = s.points[3];
   char alpha[128];

@@ -252,7 +252,7 @@ TEST_F(H5File, RequireWritableNonexistentDirectory) {
 TEST_F(H5File, RequireWritableReadOnlyDirectory) {
   // Tests run as root, where permission bits do not block writes; procfs refuses new files.
   EXPECT_EQ(error_of([] { fallens::h5::require_writable("/proc/fallens-out.h5"); }),
-            "cannot write output '/proc/fallens-out.h5': directory '/proc' is not writable "
+            "cannot write output '/proc/fallens-out.h5': cannot create a file in directory '/proc' "
             "(No such file or directory)");
 }
 
@@ -324,6 +324,11 @@ TEST_F(H5File, MissingDatasetErrorNamesDatasetAndFile) {
   // reason.
   EXPECT_EQ(error_of([&] { File::open_read(absent); }),
             "h5: cannot open file '" + absent + "': No such file or directory");
+  // A file that is something else, in the words the python tools use (HDF5 says "file
+  // signature not found").
+  const std::string text = at("notes.h5");
+  std::ofstream(text) << "not HDF5\n";
+  EXPECT_EQ(error_of([&] { File::open_read(text); }), "h5: cannot open file '" + text + "': not an HDF5 file");
 }
 
 TEST_F(H5File, WrongTypeOrRankThrows) {

@@ -33,7 +33,8 @@ RUN_ATTRS = {
     "status", "message", "end_time", "pair_collisions", "wall_collisions", "piston_collisions",
     "shell_crossings", "stale_events", "tc_collisions", "tc_fraction", "max_overlap",
     "energy_residual", "v_rms_t0", "v_rms_relaxed", "particles", "fall_gamma", "fall_gamma_stderr", "fall_K_mu_w",
-    "fall_K_mu_w_stderr", "fall_S0", "fall_h0", "fall_t_fit_end", "fall_points",
+    "fall_K_mu_w_stderr", "fall_S0", "fall_h0", "fall_t_fit_end", "fall_points", "fall_gamma_half",
+    "fall_rms_residual",
 }
 
 

@@ -274,6 +274,12 @@ TEST(RunScene, FrictionalWallsHoldThePileBack) {
   EXPECT_LT(r.fall.gamma, 1.0);
   EXPECT_GT(r.fall.gamma, 0.0);
   EXPECT_EQ(r.fall.K_mu_w, -std::log(r.fall.gamma) / r.fall.S0);
+  // The fit window's share: the same fit over the first half of the window, and the misfit.
+  const FallFit half = fit_fall(r.top.t, h_cm, scene.gravity, r.fall.S0, 0.5 * r.fall.t_fit_end, v0);
+  EXPECT_NEAR(r.fall.gamma_half, half.gamma, 1e-12);
+  EXPECT_NE(r.fall.gamma_half, r.fall.gamma);
+  EXPECT_NEAR(r.fall.rms_residual, ref.rms_residual, 1e-15);
+  EXPECT_GT(r.fall.rms_residual, 0.0);
   // The rebuilt centre of mass is the measured one.
   for (size_t k = 0; k < h_cm.size(); ++k) EXPECT_NEAR(r.top.h_cm[k], h_cm[k], 1e-15) << "t = " << r.top.t[k];
 }
@@ -287,8 +293,10 @@ TEST(RunScene, FrictionlessWallsLetThePileFallAtG) {
   ASSERT_EQ(r.status, "ok") << r.message;
   EXPECT_GT(r.fall.gamma, 0.95);
   // Frictionless walls give only horizontal impulses and pair impulses cancel: the centre of
-  // mass follows a parabola exactly, up to round-off.
+  // mass follows a parabola exactly, up to round-off, whatever the window.
   EXPECT_NEAR(r.fall.gamma, 1.0, 1e-9);
+  EXPECT_NEAR(r.fall.gamma_half, 1.0, 1e-9);
+  EXPECT_LT(r.fall.rms_residual, 1e-12 * scene.particles.diameter);
 }
 
 TEST(RunScene, WatchdogStopIsAStatusWithPartialResults) {
@@ -301,7 +309,11 @@ TEST(RunScene, WatchdogStopIsAStatusWithPartialResults) {
   EXPECT_EQ(r.pair_collisions + r.wall_collisions + r.piston_collisions, 5000);
   EXPECT_TRUE(std::isnan(r.v_rms_t0));  // t = 0 never reached
   EXPECT_TRUE(r.top.t.empty());
+  // Asked for but never measured: as if not asked for, so no group is written for them.
   EXPECT_TRUE(r.pressure.total_series.empty());
+  EXPECT_TRUE(r.pressure.segment_bottoms.empty());
+  EXPECT_TRUE(r.energy.t.empty());
+  EXPECT_TRUE(std::isnan(r.energy_residual));  // no sample, no balance (it read 0, a perfect one)
 }
 
 TEST(RunScene, InvalidMeasurementIsAnExceptionStatus) {

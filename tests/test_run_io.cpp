@@ -125,6 +125,8 @@ void expect_equal(const RunResult& a, const RunResult& b) {
   EXPECT_SAME(a, b, fall.h0);
   EXPECT_SAME(a, b, fall.t_fit_end);
   EXPECT_EQ(a.fall.points, b.fall.points);
+  EXPECT_SAME(a, b, fall.gamma_half);
+  EXPECT_SAME(a, b, fall.rms_residual);
 }
 
 class RunIo : public ::testing::Test {
@@ -180,6 +182,24 @@ TEST_F(RunIo, ARunWithoutMassBelowReadsWithNaN) {
   ASSERT_EQ(back.cracks.size(), r.cracks.size());
   for (const Crack& c : back.cracks) EXPECT_TRUE(std::isnan(c.mass_below));
   EXPECT_EQ(back.cracks[0].relative_height, r.cracks[0].relative_height);
+}
+
+// A run file of fallens 0.4 has no fall_gamma_half / fall_rms_residual: it reads, with NaN.
+TEST_F(RunIo, ARunWithoutTheFitWindowIndicatorsReadsWithNaN) {
+  const RunResult r = full_sample_run(sample_scene());
+  ASSERT_TRUE(std::isfinite(r.fall.gamma_half) && std::isfinite(r.fall.rms_residual));
+  write_sample_file(r);
+  {
+    h5::File f = h5::File::open_rw(path("runs.h5"));
+    const h5::Group run = f.root().open_group("runs/000000");
+    ASSERT_GE(H5Adelete(run.raw_id(), "fall_gamma_half"), 0);
+    ASSERT_GE(H5Adelete(run.raw_id(), "fall_rms_residual"), 0);
+  }
+  const h5::File f = h5::File::open_read(path("runs.h5"));
+  const RunResult back = read_run(f.root().open_group("runs/000000"));
+  EXPECT_TRUE(std::isnan(back.fall.gamma_half));
+  EXPECT_TRUE(std::isnan(back.fall.rms_residual));
+  EXPECT_EQ(back.fall.gamma, r.fall.gamma);
 }
 
 // The indicators and timing alone (what the ensemble's target needs) match the full read,

@@ -391,6 +391,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"NotAMapping", "- 1\n- 2\n", "bad.yaml:1: scene: must be a mapping, got a list"},
         BadInput{"UnknownKeyDidYouMean", "contacts:\n  mu_ww: 1\n",
                  "bad.yaml:2: contacts.mu_ww: unknown key, did you mean 'mu_w'?"},
+        // One edit from mu (the particles') and from mu_w: the underscore decides for the walls.
+        BadInput{"UnknownKeyWithoutUnderscore", "contacts:\n  muw: 1\n",
+                 "bad.yaml:2: contacts.muw: unknown key, did you mean 'mu_w'?"},
+        BadInput{"UnknownKeyWithUnderscore", "contacts:\n  beta0_w: 1\n",
+                 "bad.yaml:2: contacts.beta0_w: unknown key, did you mean 'beta0w'?"},
         BadInput{"UnknownKeyList", "contacts:\n  friction: 1\n",
                  "bad.yaml:2: contacts.friction: unknown key; allowed keys: eps, mu, beta0, eps_w, "
                  "mu_w, beta0w"},

@@ -363,6 +363,10 @@ class Tools(unittest.TestCase):
         good = os.path.join(self.d, "tc.png")
         r = tool("plot_tc_study.py", self.csv, "-o", good)
         self.assertEqual((r.returncode, r.stdout), (0, good + "\n"), r.stderr)
+        # Without -o, next to the CSV, as the other plotters write next to their input.
+        beside = os.path.splitext(self.csv)[0] + ".png"
+        r = tool("plot_tc_study.py", self.csv)
+        self.assertEqual((r.returncode, r.stdout), (0, beside + "\n"), r.stderr)
 
     def test_plot_tc_study_without_matplotlib(self):
         r = tool("plot_tc_study.py", self.csv, pythonpath=os.path.join(self.d, "no-matplotlib"))

@@ -131,6 +131,17 @@ TEST(WallPressure, SeriesLengthIsDurationOverDtAndOutOfFrameHitsOnlyInTheTotal) 
   EXPECT_EQ(partial.left_series.cols, 300u);
   EXPECT_EQ(partial.profile_times, (std::vector<double>{0.02}));
   EXPECT_EQ(partial.left_profile.rows, 1u);
+  // A run stopped before any interval or window closed (in the relaxation, or within the first
+  // series_dt) measured nothing: an empty result, written as no pressure group at all, not a
+  // frame of segments with empty series (which plot_run.py drew as an empty figure).
+  obs.on_collision(wall_hit(Partner::kLeftWall, -0.01, 0.005, 2e-4));
+  for (const double t_reached : {-0.01, 0.0, 0.5 * spec.series_dt}) {
+    const PressureResult none = obs.result(t_reached);
+    EXPECT_TRUE(none.segment_bottoms.empty()) << t_reached;
+    EXPECT_TRUE(none.total_series.empty() && none.profile_times.empty()) << t_reached;
+    EXPECT_TRUE(none.left_profile.empty() && none.left_series.empty()) << t_reached;
+  }
+  EXPECT_EQ(obs.result(spec.series_dt).total_series.size(), 1u);
 }
 
 // A real run: the pressure series is the normal momentum the walls received, sample by sample.

@@ -14,6 +14,7 @@ Exit status: 0 identical (prints `identical: K runs`), 1 differences, 2 unreadab
 a fallens file, a run file against an ensemble file, or bad usage. Needs h5py (Debian: python3-h5py, which belongs to /usr/bin/python3).
 """
 import argparse
+import signal
 import sys
 
 import os
@@ -165,6 +166,8 @@ def main():
     p.add_argument("a", metavar="A.h5")
     p.add_argument("b", metavar="B.h5")
     args = p.parse_args()
+    # `| head` ends it quietly, as any Unix tool, instead of a BrokenPipeError blamed on A and B.
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
 
     files = []
     for path in (args.a, args.b):

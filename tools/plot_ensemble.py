@@ -150,7 +150,7 @@ def fig_psd(points):
             ax.loglog(f[band], np.exp(c) * f[band] ** -alpha, color=line.get_color(), lw=2.0,
                       ls="--", alpha=0.7)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("PSD of total wall pressure ((N/m)^2/Hz)")
+    ax.set_ylabel("PSD of the total wall force (N^2/Hz)")
     ax.legend(fontsize=8, title="dashed: fitted f^-alpha", title_fontsize=7)
     ax.set_title("Wall-pressure spectrum, ensemble mean +- standard error")
     return fig

@@ -142,12 +142,15 @@ def figures(run, params):
         snap = "the snapshots hold no particles"
     if snap is None and not (params.get("diameter", 0) > 0 and params.get("width", 0) > 0):
         snap = "the file has no particle diameter or box width"
+    pressure = need("pressure", "the scene did not ask for pressure")
+    if pressure is None and run["pressure"]["profile_times"].size == 0:
+        pressure = "no pressure window ended before the run did"
     return [
         ("fig3_snapshots.png", snap,
          lambda: fig_snapshots(run["snapshots"], params["diameter"], params["width"])),
         ("fig4_packing.png", need("packing", "the scene did not ask for packing"),
          lambda: fig_packing(run["packing"])),
-        ("fig5_pressure.png", need("pressure", "the scene did not ask for pressure"),
+        ("fig5_pressure.png", pressure,
          lambda: fig_pressure(run["pressure"])),
         ("fig6_top.png", need("top", "the scene did not ask for the top of the pile"),
          lambda: fig_top(run["top"], run["attrs"], params.get("gravity", 0.0), run["cracks"])),

@@ -3,6 +3,9 @@
 
     /usr/bin/python3 tools/plot_tc_study.py tc_study.csv [-o tc_study.png]
 
+Writes the figure next to the CSV, with its name and .png (tc_study.csv -> tc_study.png), or to
+-o, and prints the path it wrote.
+
 For each t_c: the mean wall time per run (x) against the deviation of the mean Gamma_0 from the
 smallest t_c whose runs all completed (y), with the standard error over seeds as error bars.
 
@@ -51,8 +54,11 @@ def read_rows(path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv")
-    ap.add_argument("-o", "--output", default="tc_study.png")
+    ap.add_argument("-o", "--output", metavar="PNG",
+                    help="the figure (default: the CSV's name with .png, next to it)")
     a = ap.parse_args()
+    if a.output is None:
+        a.output = os.path.splitext(a.csv)[0] + ".png"
     try:
         rows = read_rows(a.csv)
     except OSError as e:

@@ -7,8 +7,8 @@ DIR holds duran1996-aspect-ratio.h5, engraved-strip.h5 and wall-roughness.h5 (as
 `mpirun -n 2 fallens ensembles/NAME.yaml -o DIR/NAME.h5`), and, if the rest of the recipe in
 docs/validation.md was run, paper.h5 (the paper scene, seed 1), seed1.h5 ... seed16.h5 (its
 seeds 1-16) and norescale.h5 (seed 1 without the rescale at t = 0); blocks for files that are
-absent are left out. Prints one block per claim with the measured figures; --json also writes
-them for tests and the docs. Exit status: 0 done, 2 a missing, unreadable or failed ensemble
+absent are left out. Prints the measured figures as one JSON document, an entry per claim;
+--json also writes it to a file, for tests and the docs. Exit status: 0 done, 2 a missing, unreadable or failed ensemble
 file, an unwritable --json, or bad usage.
 """
 import argparse
@@ -17,6 +17,7 @@ import json
 import math
 import os
 import re
+import signal
 import sys
 
 try:
@@ -417,6 +418,7 @@ def main():
     ap.add_argument("dir")
     ap.add_argument("--json")
     a = ap.parse_args()
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)   # `| head` ends it quietly, as any Unix tool
     if not os.path.isdir(a.dir):
         return fail("%s is not a directory" % a.dir if os.path.exists(a.dir)
                     else "%s: no such directory" % a.dir)

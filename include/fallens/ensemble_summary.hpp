@@ -53,6 +53,11 @@ struct PointSummary {
   double gamma_mean = 0.0, gamma_stderr = 0.0;
   double K_mu_w_mean = 0.0, K_mu_w_stderr = 0.0;
   double S0_mean = 0.0;
+  // The fit window's share (FallSummary::gamma_half): the mean over the same runs of
+  // gamma_half - gamma, and its standard error; a shift far beyond gamma_stderr says that Gamma
+  // is not constant over the fall and that gamma_mean is set by protocol.t_end. Runs without a
+  // gamma_half (files of 0.4 and earlier) are left out; NaN without any.
+  double window_shift_mean = 0.0, window_shift_stderr = 0.0;
 
   // Cracks of ok runs. stable_below_half counts stable cracks with relative_height < 1/2; the
   // paper predicts all stable cracks there. A crack whose relative_height is NaN (a file that
@@ -80,9 +85,10 @@ struct PointSummary {
   std::vector<int64_t> first_crack_counts, stable_crack_counts, lasting_crack_counts;
   std::vector<double> first_crack_density, stable_crack_density, lasting_crack_density;
 
-  // Welch PSD of pressure.total_series, (N/m)^2/Hz, of every ok run with at least welch_segment
-  // samples (psd_runs of them), averaged bin by bin; psd_stderr is the standard error of that
-  // mean (NaN for a single run, as standard_error()). All empty when psd_runs = 0. psd_alpha is
+  // Welch PSD of pressure.total_series (the force on both walls, N), N^2/Hz, of every ok run
+  // with at least welch_segment samples (psd_runs of them), averaged bin by bin; psd_stderr is
+  // the standard error of that mean (NaN for a single run, as standard_error()). All empty when
+  // psd_runs = 0. psd_alpha is
   // the slope of the mean spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max]
   // (Hz, from the options); NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
   // Two errors of alpha: psd_alpha_stderr is the fit's, from the mean spectrum's scatter about

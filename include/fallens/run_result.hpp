@@ -3,6 +3,7 @@
 // and the observers the scene asked for, then written to HDF5 or gathered by the ensemble.
 // Optional parts are empty when the scene did not ask for them.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -77,12 +78,19 @@ struct Snapshots {
 // with v = v_cm(0) measured (the centre of mass: the top of an ED pile is set by flyers and
 // dilation, see run.cpp), K mu_w = -ln(Gamma)/S0 with S0 = h0/L and h0 = layers * row height,
 // the lattice's height (paper II B 3: "80 layers so that S0 ~ 3.5").
+// Eq. 7 takes Gamma constant, but wall friction builds up during the fall, so the fitted Gamma
+// depends on the window: gamma_half is the same fit over its first half, [0, t_fit_end / 2],
+// and gamma_half - gamma the model's misfit, which no fit error shows (the paper scene: 0.91
+// against 0.81, fit s.e. 0.002). rms_residual is the fit's rms misfit of h_cm (m). Both NaN
+// without a fit, and when read from a file written before they existed (0.4 and earlier).
 struct FallSummary {
   double gamma = 0.0, gamma_stderr = 0.0;
   double K_mu_w = 0.0, K_mu_w_stderr = 0.0;
   double S0 = 0.0, h0 = 0.0;     // aspect ratio and initial height (m) at t = 0
   double t_fit_end = 0.0;        // s
   int points = 0;
+  double gamma_half = std::numeric_limits<double>::quiet_NaN();
+  double rms_residual = std::numeric_limits<double>::quiet_NaN();  // m
 };
 
 struct RunResult {

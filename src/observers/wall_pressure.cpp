@@ -45,18 +45,21 @@ void WallPressure::on_collision(const CollisionRecord& r) {
 
 PressureResult WallPressure::result(double t_reached) const {
   PressureResult r;
+  size_t profiles = 0;
+  while (profiles < profile_times_.size() && profile_times_[profiles] <= t_reached) ++profiles;
+  const size_t done = t_reached > 0.0
+      ? std::min(samples_, static_cast<size_t>(std::floor(t_reached / series_dt_ + 1e-9)))
+      : 0;
+  // A run that ended before any window or interval closed measured nothing: its result is
+  // empty, as if pressure had not been asked for, not a frame of segments with no data.
+  if (profiles == 0 && done == 0) return r;
   const size_t nseg = segments_.count;
   r.segment_height = segments_.height;
   for (size_t s = 0; s < nseg; ++s)
     r.segment_bottoms.push_back(segments_.bottom + static_cast<double>(s) * segments_.height);
   r.window = window_;
   r.series_dt = series_dt_;
-  size_t profiles = 0;
-  while (profiles < profile_times_.size() && profile_times_[profiles] <= t_reached) ++profiles;
   r.profile_times.assign(profile_times_.begin(), profile_times_.begin() + static_cast<std::ptrdiff_t>(profiles));
-  const size_t done = t_reached > 0.0
-      ? std::min(samples_, static_cast<size_t>(std::floor(t_reached / series_dt_ + 1e-9)))
-      : 0;
   const double to_profile = 1.0 / (window_ * segments_.height);
   const double to_series = 1.0 / (series_dt_ * segments_.height);
   const auto fill = [&](const WallSums& w, Table& profile, Table& series) {

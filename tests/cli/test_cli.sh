@@ -156,6 +156,11 @@ for bad in 999999 x1; do
   "$PY" -c "import h5py, sys; f = h5py.File('bad.h5', 'a'); f.move('/runs/000001', '/runs/' + sys.argv[1])" "$bad"
   expect 2 "'bad.h5': /runs/$bad is not a run of its ensemble (runs are 000000 to 000001)" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
 done
+# Merge takes shards: a run file, or a file that is not HDF5, is named as such.
+expect 2 "'small.h5' is not an ensemble file (a 'fallens run' file): merge takes the files of fallens ENSEMBLE --shard I/N" -- "$FALLENS" merge m.h5 sh1.h5 small.h5
+echo "not HDF5" >notes.h5
+expect 2 "h5: cannot open file 'notes.h5': not an HDF5 file" -- "$FALLENS" merge m.h5 sh1.h5 notes.h5
+expect 2 "h5: cannot open file 'notes.h5': not an HDF5 file" -- "$FALLENS" summary notes.h5
 # A shard damaged on disk (a byte in its middle) is refused by its seal, by merge and summary.
 cp sh1.h5 bad.h5
 "$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[len(b) // 2] ^= 0x10; open(p, "wb").write(b)' bad.h5

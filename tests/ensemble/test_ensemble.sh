@@ -162,6 +162,8 @@ code=$?
 set -e
 [ "$code" -eq 143 ] || fail "expected exit 143 after SIGTERM, got $code: $(tail -3 term.log)"
 h5dump -H term.h5 >/dev/null || fail "file after SIGTERM unreadable"
+"$FALLENS" summary term.h5 >term-sum.out 2>&1 || fail "summary of term.h5 exit $?"
+[[ "$(head -n 1 term-sum.out)" == *", incomplete (resume with --resume)" ]] || fail "incomplete header: $(head -n 1 term-sum.out)"
 "$PY" -c "import h5py,sys; f=h5py.File('term.h5','r'); sys.exit(0 if f.attrs['complete']==0 and len(f['runs'])>=2 else 1)" || fail "SIGTERM file not marked incomplete"
 mpirun -n 2 "$FALLENS" term.yaml -o term.h5 --resume >/dev/null 2>&1 || fail "resume after SIGTERM failed"
 mpirun -n 2 "$FALLENS" term.yaml -o term-whole.h5 >/dev/null 2>&1 || fail "uninterrupted run of term.yaml failed"
@@ -253,7 +255,8 @@ $(tail -n +2 sum.out)
 ---
 $(sed '$d' n1.out)"
 "$FALLENS" summary half.h5 >half-sum.out 2>&1 || fail "summary of half.h5 exit $?"
-[[ "$(head -n 1 half-sum.out)" == *", incomplete (resume with --resume)" ]] || fail "incomplete header: $(head -n 1 half-sum.out)"
+# Only checkpoints resume an ensemble: a merge lacking shards is told to take them.
+[[ "$(head -n 1 half-sum.out)" == *", incomplete (merge again with the missing shards)" ]] || fail "incomplete merge header: $(head -n 1 half-sum.out)"
 set +e
 out=$("$FALLENS" summary missing.h5 2>&1)
 code=$?
