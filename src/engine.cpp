@@ -446,6 +446,10 @@ bool Engine::collide_boundary(int32_t i, int32_t kind, double t, StopReason& sto
     ny = 1.0; cy = 0.0; gap = b.y - radius_;
     coeff = &phase_.piston;
     partner = Partner::kPiston;
+    // A particle touching the piston and rising at vy comes back after 2 vy/g (time_to_floor);
+    // below the clock's resolution that flight takes no time, and the particle would arrive with
+    // vy instead of -vy, so that Eq. 2 pulls it down. It arrives with -vy, as the exact flight.
+    if (b.vy > 0.0) b.vy = -b.vy;
   }
   if (!within_overlap_tolerance(-gap * inv_sigma_, t, stop,
                                 [&] { return "particle " + std::to_string(i) + " and a boundary"; }))

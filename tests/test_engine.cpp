@@ -595,6 +595,36 @@ TEST(Engine, EventRateBeyondTheLimitStopsAsRunaway) {
   EXPECT_EQ(stop.message, expected.str());
 }
 
+// A ball coming to rest on a fully plastic piston (eps = 0) without the TC model: its rebounds
+// shrink to round-off, and a rise of 2 vy/g below the clock's resolution came back with vy
+// still upward, so the piston pulled it (found by review: py = 5.8e-8, 4.7e-24, -1.2e-40).
+// The piston only ever pushes, and the run ends named.
+TEST(Engine, PistonNeverPullsABallComingToRest) {
+  Scene s = small_pile(1, 3.0);
+  s.protocol.t_relax = 0.0;
+  s.protocol.t_end = 0.01;
+  s.protocol.v0 = 0.0;
+  s.protocol.remove_piston = false;
+  s.piston = {0.0, 0.0, -1.0};
+  s.stability.t_c = 0.0;
+  struct Pushes : Observer {
+    int64_t hits = 0, pulls = 0;
+    bool wants_collisions() const override { return true; }
+    void on_collision(const CollisionRecord& r) override {
+      if (r.j != static_cast<int32_t>(Partner::kPiston)) return;
+      ++hits;
+      pulls += r.py < 0.0;
+    }
+  } piston;
+  Engine e(s, build_initial_state(s));
+  e.add_observer(piston);
+  const StopReason stop = e.run();
+  EXPECT_FALSE(stop.ok());
+  EXPECT_GT(piston.hits, 2);
+  EXPECT_EQ(piston.pulls, 0);
+  EXPECT_GE(e.snapshot().y[0] - s.radius(), -1e-9 * s.particles.diameter);
+}
+
 // A ball at rest on the piston touches it with zero normal speed: each contact is a collision
 // now that changes nothing, so time cannot advance. The watchdog names it after one block.
 TEST(Engine, BallAtRestOnThePistonStopsAsTimeStuck) {
