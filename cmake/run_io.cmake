@@ -29,12 +29,14 @@ if(BUILD_TESTING)
     COMMAND ${FALLENS_PYTHON} ${_fallens_run_io_root}/tests/test_plot_run.py
             $<TARGET_FILE:make_sample_run_file> ${_fallens_run_io_root}/tools/plot_run.py)
   # 77: h5py or matplotlib missing, reported as skipped rather than passed.
-  set_tests_properties(test_plot_run PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
+  set_tests_properties(test_plot_run PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
   # Every python tool given user errors: one-line messages, exit 2, no partial output.
   add_test(NAME test_tools
     COMMAND ${FALLENS_PYTHON} ${_fallens_run_io_root}/tests/test_tools.py
             $<TARGET_FILE:make_sample_run_file> ${_fallens_run_io_root}/tools)
-  set_tests_properties(test_tools PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 180)
+  # About 30 s on a quiet machine; each case starts python and matplotlib afresh, and beside a
+  # build on both cores it has taken over 180 s: the timeouts leave room for that.
+  set_tests_properties(test_tools PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 
 unset(_fallens_run_io_root)

@@ -35,9 +35,15 @@ double lattice_row_height(const Scene& scene) {
 }
 
 double initial_pile_height(const Scene& scene) {
-  const int64_t layers = lattice_layers(scene.width, scene.particles.diameter,
-                                        scene.protocol.lattice_spacing, scene.particles.count);
-  return static_cast<double>(layers) * lattice_row_height(scene);
+  const double d = scene.particles.diameter, sp = scene.protocol.lattice_spacing;
+  const int64_t layers = lattice_layers(scene.width, d, sp, scene.particles.count);
+  if (layers == 0) return 0.0;
+  // A partly filled top row counts by its fill: the paper's N = 1562 is "80 layers" (II B 3),
+  // 80 rows and 2 particles of the 81st, h0 = 80.1 rows (S0 = 3.47), not 81 (3.51).
+  const int64_t below = lattice_count(scene.width, d, sp, layers - 1);
+  const int64_t top_row = lattice_count(scene.width, d, sp, layers) - below;
+  const double fill = static_cast<double>(scene.particles.count - below) / static_cast<double>(top_row);
+  return (static_cast<double>(layers - 1) + fill) * lattice_row_height(scene);
 }
 
 double initial_aspect_ratio(const Scene& scene) { return initial_pile_height(scene) / scene.width; }

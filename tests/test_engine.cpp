@@ -283,6 +283,15 @@ TEST(InitialState, PaperLatticeHas39ParticlesPerTwoRows) {
   EXPECT_EQ(rows.odd, 19);
   EXPECT_EQ(lattice_count(20.2, 1.0, 1.01, 80), 1560);
   EXPECT_EQ(lattice_layers(20.2, 1.0, 1.01, 1562), 81);
+  // The paper's "80 layers": h0 counts the 81st row, which holds 2 of its 20, by its fill.
+  Scene paper;  // N = 1562, L = 20.2 d
+  const double row = lattice_row_height(paper), d = paper.particles.diameter;
+  EXPECT_NEAR(initial_pile_height(paper) / row, 80.1, 1e-12);
+  EXPECT_NEAR(initial_aspect_ratio(paper), 80.1 * row / (20.2 * d), 1e-12);
+  for (const auto& [count, rows] : {std::pair{1560, 80.0}, {1580, 81.0}, {1599, 82.0}, {1, 0.05}}) {
+    paper.particles.count = count;
+    EXPECT_NEAR(initial_pile_height(paper) / row, rows, 1e-12) << count << " particles";
+  }
 }
 
 // The lattice is centred between the walls: the gaps beside the two walls are equal, for the

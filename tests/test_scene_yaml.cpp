@@ -471,14 +471,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"NegativeMaxEvents", "stability: {max_events: -5}\n",
                  "bad.yaml:1: stability.max_events: must be >= 0, got -5"},
         BadInput{"StripAboveThePile", "walls:\n  strips:\n    - {y_s_d: 100, width_d: 2}\n",
-                 "bad.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.85] d "
+                 "bad.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.06] d "
                  "(free fall below the piston top to h0 + 10 d), got [99, 101) d"},
         BadInput{"SegmentBelowTheFall", "walls:\n  left:\n    segments:\n      - {from_d: -50, to_d: 0}\n",
-                 "bad.yaml:4: walls.left.segments[0]: must lie within the walls' span [-36.7, 80.85] d "
+                 "bad.yaml:4: walls.left.segments[0]: must lie within the walls' span [-36.7, 80.06] d "
                  "(free fall below the piston top to h0 + 10 d), got [-50, 0) d"},
         BadInput{"SegmentBelowAStayingPiston",
                  "protocol: {remove_piston: false}\nwalls: {segments: [{from_d: -1, to_d: 5}]}\n",
-                 "bad.yaml:2: walls.segments[0]: must lie within the walls' span [0, 80.85] d "
+                 "bad.yaml:2: walls.segments[0]: must lie within the walls' span [0, 80.06] d "
                  "(free fall below the piston top to h0 + 10 d), got [-1, 5) d"},
         BadInput{"SegmentUpsideDown", "walls: {segments: [{from_d: 5, to_d: 2}]}\n",
                  "bad.yaml:1: walls.segments[0].to_d: must be above from_d = 5, got 2"},
@@ -489,7 +489,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"RandomWithoutAmplitude", "walls:\n  random: {correlation_length_d: 5}\n",
                  "bad.yaml:2: walls.random: missing key 'amplitude'"},
         BadInput{"RandomTooFine", "walls:\n  random: {amplitude: 0.1, correlation_length_d: 0.1}\n",
-                 "bad.yaml:2: walls.random.correlation_length_d: gives 1176 bands on one wall, more "
+                 "bad.yaml:2: walls.random.correlation_length_d: gives 1168 bands on one wall, more "
                  "than the 400 a map may hold"},
         BadInput{"MeasureWord", "measure: everything\n",
                  "bad.yaml:1: measure: must be 'all' or a mapping of measurements, got 'everything'"},
@@ -577,7 +577,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:1: measure.cracks.dt: the block analyses would hold 4e+14 values (limit "
                  "1e+08); raise dt or shorten protocol.t_end"},
         BadInput{"PackingBinsTooFine", "measure: {packing: {bin_height_d: 1e-15}}\n",
-                 "bad.yaml:1: measure.packing.bin_height_d: the packing profiles would hold 5.9e+17 "
+                 "bad.yaml:1: measure.packing.bin_height_d: the packing profiles would hold 5.8e+17 "
                  "values (limit 1e+08); raise bin_height or list fewer times"},
         BadInput{"SnapshotsOfTooManyParticles", "measure: all\nparticles: {count: 10000000}\n",
                  "bad.yaml:2: particles.count: the snapshots would hold 2.5e+08 values (limit 1e+08); "

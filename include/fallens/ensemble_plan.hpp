@@ -38,7 +38,7 @@
 // A name that gives the default output NAME.h5 may not contain '/'.
 //
 // aspect_ratio at fixed_width: particles.layers = max(1, round(S0 L / row height)), row height
-// s sqrt(3)/2 d (h0 = layers * row height, see scene_yaml.hpp). At fixed_count: width = n s d
+// s sqrt(3)/2 d (h0 = layers * row height, see scene.hpp). At fixed_count: width = n s d
 // with the whole n >= 1 whose S0 = h0(n) / (n s d) is closest to the value (the lattice then
 // fills its rows exactly, as in the paper's L = 20.2 d = 20 s).
 //

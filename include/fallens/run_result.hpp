@@ -43,7 +43,7 @@ struct TopResult {
 struct Crack {
   double t_open = 0.0;            // s, first seen
   double height = 0.0;            // m, gap centre above the pile bottom at opening
-  double relative_height = 0.0;   // height / h0, h0 = layers * row height (as for S0)
+  double relative_height = 0.0;   // height / h0, h0 = initial_pile_height (as for S0)
   // Of the particles in blocks at opening, the fraction in the blocks below it: h_d / h0 of the
   // compact pile the continuum model splits (paper III B, sub-piles of heights h_d and h0 - h_d).
   // The geometric height overstates it once the lower part has dilated.
@@ -77,7 +77,8 @@ struct Snapshots {
 // Continuum fit up to the first crack (paper Eq. 7): Gamma from h_cm(t) = h_cm(0) + v t - Gamma g t^2/2
 // with v = v_cm(0) measured (the centre of mass: the top of an ED pile is set by flyers and
 // dilation, see run.cpp), K mu_w = -ln(Gamma)/S0 with S0 = h0/L and h0 = layers * row height,
-// the lattice's height (paper II B 3: "80 layers so that S0 ~ 3.5").
+// the lattice's height, a partly filled top row counted by its fill (paper II B 3: N = 1562,
+// "80 layers so that S0 ~ 3.5").
 // Eq. 7 takes Gamma constant, but wall friction builds up during the fall, so the fitted Gamma
 // depends on the window: gamma_half is the same fit over its first half, [0, t_fit_end / 2],
 // and gamma_half - gamma the model's misfit, which no fit error shows (the paper scene: 0.91

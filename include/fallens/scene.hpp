@@ -63,7 +63,8 @@ struct Scene {
 
 // Height of one lattice row in m: s sqrt(3)/2, or s when the box is too narrow for odd rows.
 [[nodiscard]] double lattice_row_height(const Scene& scene);
-// h0 = layers * row height (m), the initial pile height used by `_h0` lengths.
+// h0 = layers * row height (m), a partly filled top row counted by its fill: the initial pile
+// height of S0 and of `_h0` lengths.
 [[nodiscard]] double initial_pile_height(const Scene& scene);
 // S0 = h0 / L, the aspect ratio of the continuum model (paper Eq. 7).
 [[nodiscard]] double initial_aspect_ratio(const Scene& scene);

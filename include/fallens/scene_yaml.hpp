@@ -60,8 +60,9 @@
 //     snapshots: {times: [0, 0.02, 0.04, 0.06, 0.08]}
 //
 // Geometry. Heights on the walls are measured from the piston top (y = 0, the frame of
-// WallFrictionMap). h0 = layers * row height, with row height s d sqrt(3)/2 (s d when odd rows
-// do not fit: the particles then stack in columns). The walls a map may cover span from
+// WallFrictionMap). h0 = layers * row height (a partly filled top row by its fill, scene.hpp),
+// with row height s d sqrt(3)/2 (s d when odd rows do not fit: the particles then stack in
+// columns). The walls a map may cover span from
 // -(g t_end^2/2 + v0 t_end), as deep as a free particle can fall by t_end (0 if the piston
 // stays), to h0 + 10 d; segments and strips must lie within it, random patches fill it. Random
 // patch k covers [k l, (k+1) l) with l the correlation length, its u being

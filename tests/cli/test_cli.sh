@@ -54,7 +54,7 @@ expect 2 "overlap.yaml:2: protocol.lattice_spacing_d: must be >= 1 (closer latti
 expect 2 "narrow.yaml:1: width_d: must be > 1 (the container must be wider than a particle), got 0.5" -- "$FALLENS" run narrow.yaml
 expect 2 "unknown.yaml:2: contacts.epsilon: unknown key; allowed keys: eps, mu, beta0, eps_w, mu_w, beta0w" -- "$FALLENS" run unknown.yaml
 expect 2 "syntax.yaml:2: syntax: end of sequence flow not found" -- "$FALLENS" run syntax.yaml
-expect 2 "strip.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.85] d (free fall below the piston top to h0 + 10 d), got [499, 501) d" -- "$FALLENS" run strip.yaml
+expect 2 "strip.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.06] d (free fall below the piston top to h0 + 10 d), got [499, 501) d" -- "$FALLENS" run strip.yaml
 expect 2 "missing.yaml: cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
 expect 2 "cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" -- "$FALLENS" run small.yaml -o /nonexistent-dir/x.h5
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o small.h5 --seed 4
