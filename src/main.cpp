@@ -118,8 +118,8 @@ void print_run_summary(const RunResult& r, double diameter, const std::string& o
                 "K mu_w          %.4f  (Eq. 7; fit s.e. %.4f)\n"
                 "                their error is the spread over seeds: run an ensemble\n",
                 r.fall.gamma, r.fall.t_fit_end, r.fall.S0, r.fall.gamma_stderr, r.fall.K_mu_w, r.fall.K_mu_w_stderr);
-    // Eq. 7's Gamma is constant; the ED pile's grows smaller as wall friction builds up, so the
-    // fit depends on its window by more than any error above says.
+    // Eq. 7's Gamma is constant; the ED pile's changes during the fall (it drops as wall
+    // friction builds up), so the fit depends on its window by more than any error above says.
     if (std::isfinite(r.fall.gamma_half))
       std::printf("                fitted to t = %.3f s: Gamma %.4f, %+.4f: Eq. 7 takes Gamma constant,\n"
                   "                and this pile's is not (rms misfit of h_cm %.2g d)\n",
