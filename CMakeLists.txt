@@ -63,6 +63,15 @@ function(fallens_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main fallens_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   add_test(NAME ${name} COMMAND ${name})
+  # A physics bug can make a run crawl instead of fail (a spin sign error kept the reference
+  # engine test going for 14 minutes): unit tests take seconds, even sanitized, so two minutes
+  # is a failure, and the others get fifteen rather than CTest's default of 25.
+  if("unit" IN_LIST T_LABELS)
+    set(_timeout 120)
+  else()
+    set(_timeout 900)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${_timeout})
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
   endif()

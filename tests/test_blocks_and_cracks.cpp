@@ -236,6 +236,30 @@ TEST(BlocksAndCracks, OneCrackAtTheGapHeight) {
   EXPECT_LT(cracks[0].t_close, 0.0);
 }
 
+// Three blocks, two gaps: every crack's height is measured from the pile's bottom, not from the
+// bottom of the block below it (found by mutation testing: every test looked at the lowest
+// crack only, whose lower block starts at the pile's bottom anyway).
+TEST(BlocksAndCracks, TheSecondCrackIsMeasuredFromThePileBottom) {
+  TwoBlocks p;
+  const double d = p.scene.particles.diameter, gap = 3.0 * d;
+  p.scene.particles.count = lattice_count(p.scene.width, d, p.scene.protocol.lattice_spacing, 30);
+  const ParticleArrays lattice = build_initial_state(p.scene);
+  Snapshot snap{0.0, lattice.x, lattice.y, lattice.vx, lattice.vy, lattice.w};
+  for (double& y : snap.y) {
+    if (y > p.y0 + 9.5 * p.row_height) y += p.lift(gap);
+    if (y > p.y0 + 19.5 * p.row_height + p.lift(gap)) y += p.lift(gap);
+  }
+  BlocksAndCracks obs(every_millisecond(), 0.0, p.scene.gravity, kPileHeight);
+  obs.on_sample(snap, p.context());
+  const std::vector<Crack> cracks = obs.cracks();
+  ASSERT_EQ(cracks.size(), 2u);
+  const double bottom = p.y0 - p.scene.radius();
+  EXPECT_NEAR(cracks[0].height, p.y0 + 9.5 * p.row_height + 0.5 * p.lift(gap) - bottom, 1e-12);
+  EXPECT_NEAR(cracks[1].height, p.y0 + 19.5 * p.row_height + 1.5 * p.lift(gap) - bottom, 1e-12);
+  EXPECT_EQ(cracks[0].mass_below, 95.0 / 285.0);  // 30 rows of 10 and 9: 285 disks
+  EXPECT_EQ(cracks[1].mass_below, 190.0 / 285.0);
+}
+
 TEST(BlocksAndCracks, ADilatedLowerBlockRaisesTheCrackButNotTheMassBelowIt) {
   // The continuum model splits a compact pile (paper III B): its h_d counts material, which a
   // dilated lower part spreads over more height. Stretch the lower block's rows by 15 %

@@ -362,6 +362,12 @@ TEST(WallFrictionMap, UniformBandedAndStrip) {
   EXPECT_EQ(m.at(0.7).mu, 0.5);
   EXPECT_EQ(m.at(1.5).mu, 0.7);
   EXPECT_EQ(m.at(2.0).mu, 1.0);
+  // Bands are half-open, [lo, hi): each lower edge is the band's own, each upper edge the next's.
+  EXPECT_EQ(m.at(0.0).mu, 0.5);
+  EXPECT_EQ(m.at(0.4).mu, 3.0);
+  EXPECT_EQ(m.at(0.6).mu, 0.5);
+  EXPECT_EQ(m.at(1.0).mu, 0.7);
+  EXPECT_EQ(m.at(std::nextafter(0.0, -1.0)).mu, 1.0);
   EXPECT_THROW(m.add_band({1.0, 1.0, {}}), std::invalid_argument);
 }
 

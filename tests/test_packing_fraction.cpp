@@ -70,6 +70,23 @@ TEST(PackingProfile, CountsEveryDiskAreaOnce) {
   EXPECT_EQ(prof.first_bin, static_cast<int64_t>(std::floor((p.y.front() - a) / bin)));
 }
 
+// Each bin gets the part of a disk between its own edges: a disk straddling the edge y = h
+// puts its lower cap in bin 0 and the rest in bin 1 (found by mutation testing: a profile with
+// every share moved one bin up kept the total and a uniform interior, all the tests checked).
+TEST(PackingProfile, ADiskOnABinEdgeSplitsAtTheEdge) {
+  const double h = 1.0, a = 0.4 * h, yc = 1.25 * h, width = 3.0;
+  const Snapshot one{0.0, {1.5}, {yc}, {0.0}, {0.0}, {0.0}};
+  const PackingProfile prof = packing_profile(one, a, width, h);
+  ASSERT_EQ(prof.first_bin, 0);
+  ASSERT_EQ(prof.fraction.size(), 2u);
+  // The cap below y = h, of height c = h - (yc - a): a^2 acos((a - c)/a) - (a - c) sqrt(2 a c - c^2).
+  const double c = h - (yc - a);
+  const double cap = a * a * std::acos((a - c) / a) - (a - c) * std::sqrt(2.0 * a * c - c * c);
+  const double norm = h * width * kClosePackedFraction;
+  EXPECT_NEAR(prof.fraction[0], cap / norm, 1e-14);
+  EXPECT_NEAR(prof.fraction[1], (kPi * a * a - cap) / norm, 1e-14);
+}
+
 TEST(RegularTimes, IncludeBothEndsAndNoMore) {
   const std::vector<double> t = regular_times(5e-4, 0.1);
   ASSERT_EQ(t.size(), 201u);

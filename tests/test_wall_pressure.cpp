@@ -96,6 +96,8 @@ TEST(WallPressure, WindowsAreHalfOpenAndWallsSeparate) {
   obs.on_collision(wall_hit(Partner::kRightWall, 0.02, 0.025, 1e-4));   // closes window 1
   obs.on_collision(wall_hit(Partner::kRightWall, 0.0299, 0.025, 2e-4)); // between windows
   obs.on_collision(wall_hit(Partner::kLeftWall, -0.005, 0.005, 4e-4));  // relaxation: window 0
+  // At a window's open lower end (0.02 - 0.01 is 0.01 exactly in doubles): in no window.
+  obs.on_collision(wall_hit(Partner::kRightWall, 0.01, 0.025, 8e-4));
   CollisionRecord pair = wall_hit(Partner::kLeftWall, 0.015, 0.005, 1.0);
   pair.j = 7;  // another particle: not a wall
   obs.on_collision(pair);
@@ -112,7 +114,7 @@ TEST(WallPressure, WindowsAreHalfOpenAndWallsSeparate) {
   EXPECT_EQ(sum(r.left_series), 0.0);
   double total = 0.0;
   for (const double f : r.total_series) total += f * spec.series_dt;
-  EXPECT_NEAR(total, 3e-4, 1e-18);
+  EXPECT_NEAR(total, 1.1e-3, 1e-18);
 }
 
 TEST(WallPressure, SeriesLengthIsDurationOverDtAndOutOfFrameHitsOnlyInTheTotal) {
