@@ -63,10 +63,12 @@ struct SizeFigures { double events_per_s, bytes_per_particle, setup_s; int64_t n
 static SizeFigures run_size(int64_t n_target, double timed_per_particle) {
   Scene s = paper_scene();
   const double d = s.particles.diameter, sp = s.protocol.lattice_spacing;
-  // A width of k s + d holds k particles in every row, the odd rows' s/2 shift included (the
-  // lattice is centred, 0.25 d from each wall): 80 layers hold N = 80 k (10^6 for k = 12500).
+  // A width of (k + 1/2) s holds k particles in every row, the odd rows' s/2 shift included,
+  // and leaves nothing over (0.005 d beside each wall, as the paper's 20.2 d): 80 layers hold
+  // N = 80 k (10^6 for k = 12500). Until session 13 it was k s + d, which left 0.5-1 d at the
+  // right wall alone; the lattice is centred since, which would have moved that scene.
   const int64_t k = std::max<int64_t>(2, (n_target / 40 + 1) / 2);
-  s.width = (static_cast<double>(k - 1) * sp + sp) * d + d;
+  s.width = (static_cast<double>(k) + 0.5) * sp * d;
   s.particles.count = lattice_count(s.width, d, sp, 80);
   s.protocol.t_relax = 10.0;  // stay in the elastic relaxation phase throughout
   s.protocol.t_end = 0.0;
