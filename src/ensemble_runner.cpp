@@ -753,8 +753,8 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
     const h5::Group root = f.root();
     if (!root.has("ensemble") || !root.has("runs"))
       throw std::runtime_error("'" + path + "' is not an ensemble file" +
-                               (root.has("h5md") ? " (a 'fallens run' file): merge takes the files of fallens ENSEMBLE --shard I/N"
-                                                 : ": merge takes the files of fallens ENSEMBLE --shard I/N"));
+                               (root.has("h5md") ? " (a 'fallens run' file)" : "") +
+                               ": merge takes the files of fallens ENSEMBLE --shard I/N");
     const h5::Group ens = root.open_group("ensemble");
     const std::string fp = ens.attr_string("fingerprint");
     if (info.fingerprint.empty()) {

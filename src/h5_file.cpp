@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -419,6 +420,10 @@ bool Group::has_attr(const std::string& name) const {
 }
 
 double Group::attr_double(const std::string& name) const { return get_attr<double>(*this, name); }
+
+double Group::attr_double_or_nan(const std::string& name) const {
+  return has_attr(name) ? attr_double(name) : std::numeric_limits<double>::quiet_NaN();
+}
 
 int64_t Group::attr_int(const std::string& name) const { return get_attr<int64_t>(*this, name); }
 

@@ -6,7 +6,6 @@
 #include <array>
 #include <cmath>
 #include <concepts>
-#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -54,9 +53,7 @@ class Reader {
   }
   void real(const char* name, double& x) { x = g_.attr_double(name); }
   // An indicator added after the first files were written: NaN in those.
-  void later_real(const char* name, double& x) {
-    x = g_.has_attr(name) ? g_.attr_double(name) : std::numeric_limits<double>::quiet_NaN();
-  }
+  void later_real(const char* name, double& x) { x = g_.attr_double_or_nan(name); }
   template <std::integral T>
   void count(const char* name, T& n) {
     const int64_t v = g_.attr_int(name);

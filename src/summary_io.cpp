@@ -6,7 +6,6 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <vector>
 
 #include "h5_handle.hpp"
@@ -103,10 +102,9 @@ PointSummary read_point(const h5::Group& g) {
   p.K_mu_w_mean = g.attr_double("K_mu_w_mean");
   p.K_mu_w_stderr = g.attr_double("K_mu_w_stderr");
   p.S0_mean = g.attr_double("S0_mean");
-  // Files of 0.4 and earlier have no window shift: NaN (unknown).
-  for (auto [name, field] : {std::pair{"window_shift_mean", &p.window_shift_mean},
-                             std::pair{"window_shift_stderr", &p.window_shift_stderr}})
-    *field = g.has_attr(name) ? g.attr_double(name) : std::numeric_limits<double>::quiet_NaN();
+  // Files of 0.4 and earlier have no window shift.
+  p.window_shift_mean = g.attr_double_or_nan("window_shift_mean");
+  p.window_shift_stderr = g.attr_double_or_nan("window_shift_stderr");
   p.cracks_total = g.attr_int("cracks_total");
   p.stable_cracks = g.attr_int("stable_cracks");
   p.stable_below_half = g.attr_int("stable_below_half");
@@ -119,10 +117,8 @@ PointSummary read_point(const h5::Group& g) {
   p.psd_runs = g.attr_int("psd_runs");
   p.psd_alpha = g.attr_double("psd_alpha");
   p.psd_alpha_stderr = g.attr_double("psd_alpha_stderr");
-  // Files written before the jackknife error was added have none: NaN (unknown), not 0.
-  p.psd_alpha_jackknife_stderr = g.has_attr("psd_alpha_jackknife_stderr")
-                                     ? g.attr_double("psd_alpha_jackknife_stderr")
-                                     : std::numeric_limits<double>::quiet_NaN();
+  // Files written before the jackknife error was added have none.
+  p.psd_alpha_jackknife_stderr = g.attr_double_or_nan("psd_alpha_jackknife_stderr");
   p.psd_alpha_valid = g.attr_int("psd_alpha_valid") != 0;
   p.psd_fit_f_min = g.attr_double("psd_fit_f_min");
   p.psd_fit_f_max = g.attr_double("psd_fit_f_max");

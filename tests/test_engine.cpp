@@ -634,7 +634,7 @@ TEST(Engine, PistonNeverPullsABallComingToRest) {
   Engine e(s, build_initial_state(s));
   e.add_observer(piston);
   const StopReason stop = e.run();
-  EXPECT_FALSE(stop.ok());
+  EXPECT_EQ(stop.status, RunStatus::kInelasticCollapse) << stop.message;  // TC off, dissipative
   EXPECT_GT(piston.hits, 2);
   EXPECT_EQ(piston.pulls, 0);
   EXPECT_GE(e.snapshot().y[0] - s.radius(), -1e-9 * s.particles.diameter);

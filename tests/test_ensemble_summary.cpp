@@ -185,16 +185,16 @@ TEST(Summarize, FitWindowShiftIsTheMeanOverRunsWithBothFits) {
   std::vector<RunResult> runs{fall_run(0.80, 2.0), fall_run(0.90, 2.0), fall_run(0.85, 2.0)};
   runs[0].fall.gamma_half = 0.86;
   runs[1].fall.gamma_half = 0.98;
-  const PointSummary p = summarize(records(runs), one_point).points[0];
-  EXPECT_NEAR(p.window_shift_mean, 0.07, 1e-15);  // (0.06 + 0.08) / 2
-  EXPECT_NEAR(p.window_shift_stderr, 0.01, 1e-15);  // sd 0.01 sqrt(2), over sqrt(2)
-  EXPECT_NE(format_summary(summarize(records(runs), one_point))
-                .find("\n  window    geometry.layers=80 Gamma changes by 0.070 +- 0.010 with half the fit window\n"),
+  const EnsembleSummary both = summarize(records(runs), one_point);
+  EXPECT_NEAR(both.points[0].window_shift_mean, 0.07, 1e-15);  // (0.06 + 0.08) / 2
+  EXPECT_NEAR(both.points[0].window_shift_stderr, 0.01, 1e-15);  // sd 0.01 sqrt(2), over sqrt(2)
+  EXPECT_NE(format_summary(both).find(
+                "\n  window    geometry.layers=80 Gamma changes by 0.070 +- 0.010 with half the fit window\n"),
             std::string::npos);
   for (RunResult& r : runs) r.fall.gamma_half = std::nan("");
-  const PointSummary none = summarize(records(runs), one_point).points[0];
-  EXPECT_TRUE(std::isnan(none.window_shift_mean));
-  EXPECT_EQ(format_summary(summarize(records(runs), one_point)).find("  window "), std::string::npos);
+  const EnsembleSummary none = summarize(records(runs), one_point);
+  EXPECT_TRUE(std::isnan(none.points[0].window_shift_mean));
+  EXPECT_EQ(format_summary(none).find("  window "), std::string::npos);
 }
 
 TEST(Summarize, RunsWithoutAFitAreLeftOutOfTheMeans) {

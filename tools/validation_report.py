@@ -8,8 +8,8 @@ DIR holds duran1996-aspect-ratio.h5, engraved-strip.h5 and wall-roughness.h5 (as
 docs/validation.md was run, paper.h5 (the paper scene, seed 1), seed1.h5 ... seed16.h5 (its
 seeds 1-16) and norescale.h5 (seed 1 without the rescale at t = 0); blocks for files that are
 absent are left out. Prints the measured figures as one JSON document, an entry per claim;
---json also writes it to a file, for tests and the docs. Exit status: 0 done, 2 a missing, unreadable or failed ensemble
-file, an unwritable --json, or bad usage.
+--json also writes it to a file, for tests and the docs. Exit status: 0 done, 2 a missing,
+unreadable or failed ensemble file, an unwritable --json, or bad usage.
 """
 import argparse
 import glob

@@ -88,9 +88,9 @@ struct PointSummary {
   // Welch PSD of pressure.total_series (the force on both walls, N), N^2/Hz, of every ok run
   // with at least welch_segment samples (psd_runs of them), averaged bin by bin; psd_stderr is
   // the standard error of that mean (NaN for a single run, as standard_error()). All empty when
-  // psd_runs = 0. psd_alpha is
-  // the slope of the mean spectrum, P ~ f^-alpha, fitted over [psd_fit_f_min, psd_fit_f_max]
-  // (Hz, from the options); NaN and psd_alpha_valid = false with fewer than 4 usable bins there.
+  // psd_runs = 0. psd_alpha is the slope of the mean spectrum, P ~ f^-alpha, fitted over
+  // [psd_fit_f_min, psd_fit_f_max] (Hz, from the options); NaN and psd_alpha_valid = false with
+  // fewer than 4 usable bins there.
   // Two errors of alpha: psd_alpha_stderr is the fit's, from the mean spectrum's scatter about
   // the power law; it leaves out the seed-to-seed scatter of alpha and is itself low because
   // adjacent Welch bins are correlated. psd_alpha_jackknife_stderr is the leave-one-run-out

@@ -74,6 +74,9 @@ class Group {  // also the root group of a file
   void set_attr(const std::string& name, bool) = delete;  // say 0/1 (or a string) explicitly
   bool has_attr(const std::string& name) const;
   double attr_double(const std::string& name) const;
+  // NaN if the attribute is absent: a figure added after earlier files were written is unknown
+  // in those, not 0.
+  double attr_double_or_nan(const std::string& name) const;
   int64_t attr_int(const std::string& name) const;
   std::string attr_string(const std::string& name) const;
 

@@ -29,7 +29,8 @@ int64_t lattice_layers(double width, double diameter, double spacing, int64_t co
 int64_t lattice_count(double width, double diameter, double spacing, int64_t layers);
 
 // Positions on the lattice (the lowest row touches the piston y = 0 within (s - d)/2, the
-// lattice centred between the walls), zero spin, random velocities. Throws std::invalid_argument if a row holds no particle.
+// lattice centred between the walls), zero spin, random velocities. Throws
+// std::invalid_argument if a row holds no particle.
 ParticleArrays build_initial_state(const Scene& scene);
 
 }  // namespace fallens
