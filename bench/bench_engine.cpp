@@ -4,9 +4,14 @@
 // Events are collisions (pair, wall, piston). The engine's other events, particles leaving
 // their neighbour-list shells (what cell crossings were before neighbour lists), are reported
 // on their own as paper.cell_crossings_per_s.
-//   machine.* what one cache miss costs on this machine, over a buffer the size of the N = 10^6
-//            engine's data: the latency of a dependent load, and the time per load when many
-//            independent ones are in flight (printed with the size series up to 10^6)
+//   machine.* the machine the figures were measured on, printed first: its CPU (a `#` line,
+//            from /proc/cpuinfo) and the clock its core ran at (machine.core_ghz, again at the
+//            end as machine.core_ghz_end: on a shared VM it moves with the host's load), since
+//            a shared VM may be moved to other hardware between sessions; paper.cycles_per_event
+//            is the paper scene's time per event in cycles of the first clock; and, with the size
+//            series up to 10^6, what one cache miss costs over a buffer the size of the
+//            N = 10^6 engine's data: the latency of a dependent load, and the time per load
+//            when many independent ones are in flight
 // Each figure is the median of --repeat runs (default 3).
 #include <algorithm>
 #include <chrono>
@@ -94,6 +99,45 @@ static SizeFigures run_size(int64_t n_target, double timed_per_particle) {
   return {static_cast<double>(timed) / wall, engine.bytes() / n, setup, s.particles.count, timed};
 }
 
+// The core's clock, from a chain of dependent 64-bit multiplies: 3 cycles each on every x86-64
+// core of the last fifteen years (Intel since Nehalem, AMD Zen), whatever the turbo or the
+// hypervisor do to the nominal frequency. 0 where that does not hold (other architectures).
+static double core_clock_ghz() {
+#if defined(__x86_64__)
+  std::vector<double> samples;
+  for (int s = 0; s < 3; ++s) {
+    uint64_t x = 3, k = 5;
+    constexpr int kRounds = 10000000;
+    const auto t0 = Clock::now();
+    for (int r = 0; r < kRounds; ++r)
+      asm volatile(
+          "imul %1, %0\n\timul %1, %0\n\timul %1, %0\n\timul %1, %0\n\timul %1, %0\n\t"
+          "imul %1, %0\n\timul %1, %0\n\timul %1, %0\n\timul %1, %0\n\timul %1, %0"
+          : "+r"(x)
+          : "r"(k));
+    samples.push_back(3.0 * 10.0 * kRounds / seconds_since(t0) * 1e-9);
+  }
+  return *std::max_element(samples.begin(), samples.end());  // the least disturbed sample
+#else
+  return 0.0;
+#endif
+}
+
+static std::string cpu_model() {
+  FILE* f = std::fopen("/proc/cpuinfo", "r");
+  if (!f) return "unknown";
+  char line[512];
+  std::string model = "unknown";
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::strncmp(line, "model name", 10) != 0) continue;
+    const char* colon = std::strchr(line, ':');
+    if (colon) model = std::string(colon + 2, std::strcspn(colon + 2, "\n"));
+    break;
+  }
+  std::fclose(f);
+  return model;
+}
+
 struct MemoryFigures { double dependent_ns, independent_ns; };
 
 // Random cache lines of a `bytes` buffer: a pointer chase through one random cycle (each load
@@ -145,6 +189,10 @@ int main(int argc, char** argv) {
       return std::strcmp(argv[a], "--help") ? 2 : 0;
     }
   }
+  std::printf("# cpu %s\n", cpu_model().c_str());
+  const double ghz = core_clock_ghz();
+  if (ghz > 0.0) std::printf("machine.core_ghz %.3g GHz\n", ghz);
+  std::fflush(stdout);
   std::vector<double> eps, cps, wall;
   PaperFigures last{};
   if (only_n == 0) {
@@ -159,9 +207,16 @@ int main(int argc, char** argv) {
     std::printf("paper.wall_s %.4g s\n", median(wall));
     std::printf("paper.events %.6g events\n", last.events);
     std::printf("paper.bytes_per_particle %.4g B\n", last.bytes / 1562.0);
+    if (ghz > 0.0) std::printf("paper.cycles_per_event %.4g cycles\n", ghz * 1e9 / median(eps));
     std::fflush(stdout);
   }
-  if (!sizes) return 0;
+  const auto print_end_clock = [] {
+    if (const double end = core_clock_ghz(); end > 0.0) std::printf("machine.core_ghz_end %.3g GHz\n", end);
+  };
+  if (!sizes) {
+    print_end_clock();
+    return 0;
+  }
   double rate_1000 = 0.0, rate_1000000 = 0.0, bytes_1000000 = 0.0;
   for (int64_t n : {int64_t{1000}, int64_t{10000}, int64_t{100000}, int64_t{1000000}}) {
     if (n > max_n) break;
@@ -194,5 +249,6 @@ int main(int argc, char** argv) {
     std::printf("machine.dependent_miss_ns %.4g ns\n", m.dependent_ns);
     std::printf("machine.independent_miss_ns %.4g ns\n", m.independent_ns);
   }
+  print_end_clock();
   return 0;
 }
