@@ -1,6 +1,7 @@
 #include "fallens/engine.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <sstream>
@@ -154,6 +155,13 @@ inline void Engine::fly(Body& b, double t) const {
   b.t = t;
 }
 
+// a if c, else b, both computed and picked by a bit mask, which the compiler cannot turn into
+// a branch (a ternary it may).
+static inline double select(bool c, double a, double b) {
+  const uint64_t mask = 0 - static_cast<uint64_t>(c);
+  return std::bit_cast<double>((std::bit_cast<uint64_t>(a) & mask) | (std::bit_cast<uint64_t>(b) & ~mask));
+}
+
 void Engine::predict(int32_t i) {
   const Body& b = bodies_[i];
   double best = kNever;
@@ -168,12 +176,14 @@ void Engine::predict(int32_t i) {
   // Sideways, the nearer of the wall and the shell's side, one linear flight to either.
   const ShellCentre shell = this->shell(i);  // a copy: the update below rewrites the record
   const double h = shell_half_width_;
-  if (b.vx < 0.0) {
-    const double wall = b.x - radius_, side = b.x - (shell.x - h);
-    consider(time_to_plane(std::min(wall, side), -b.vx), wall <= side ? kLeftWall : kShellExit);
-  } else if (b.vx > 0.0) {
-    const double wall = width_ - radius_ - b.x, side = shell.x + h - b.x;
-    consider(time_to_plane(std::min(wall, side), b.vx), wall <= side ? kRightWall : kShellExit);
+  {
+    // Selects, not branches: the sign of vx is a coin toss to the branch predictor (2 % on the
+    // paper's scene). A ball at rest sideways (vx = 0) gets kNever from time_to_plane.
+    const bool leftward = b.vx < 0.0;
+    const double wall = select(leftward, b.x - radius_, width_ - radius_ - b.x);
+    const double side = select(leftward, b.x - (shell.x - h), shell.x + h - b.x);
+    const int32_t wall_kind = leftward ? kLeftWall : kRightWall;
+    consider(time_to_plane(std::min(wall, side), std::fabs(b.vx)), wall <= side ? wall_kind : kShellExit);
   }
   const int32_t* ids = neighbours_.ids(i);
   const int32_t k = earliest_pair_contact(FlightState{b.x, b.y, b.vx, b.vy, b.t}, &bodies_.data()->x,

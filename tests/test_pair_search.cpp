@@ -118,6 +118,31 @@ TEST(PairSearch, FirstOfEqualTimesWins) {
   }
 }
 
+// The same across blocks of four: the vector form keeps an earliest time per lane and picks
+// among the lanes at the end, so the earlier list entry must win whether the twin sits in the
+// same lane of a later block (1 and 5) or in a lower lane of it (3 and 4).
+TEST(PairSearch, FirstOfEqualTimesWinsAcrossBlocks) {
+  for (const auto& [first, twin] : {std::pair{1, 5}, std::pair{3, 4}, std::pair{2, 7}}) {
+    std::mt19937_64 rng(11);
+    Scene s = random_scene(rng, 8, 0.0);
+    s.self.vx = 1.0;
+    s.self.vy = 0.0;
+    for (int32_t k = 0; k < 8; ++k) {  // everyone else far off and at rest: never
+      double* o = &s.records[static_cast<size_t>(s.ids[k]) * kStride];
+      o[0] = 100.0 + 10.0 * k; o[1] = 50.0; o[2] = 0.0; o[3] = 0.0; o[4] = 0.0;
+    }
+    double* o = &s.records[static_cast<size_t>(s.ids[first]) * kStride];
+    o[0] = 2.0; o[1] = 0.0; o[2] = 0.0; o[3] = 0.0; o[4] = 1.0;
+    s.ids[twin] = s.ids[first];
+    for (auto* search : forms()) {
+      double best = kNever;
+      EXPECT_EQ(search(s.self, s.records.data(), kStride, s.ids.data(), 8, 0.0, 1.0, 0.0, best), first)
+          << "entries " << first << " and " << twin;
+      EXPECT_DOUBLE_EQ(best, 1.0);  // head-on from 2 at unit speed, sigma = 1 (as above)
+    }
+  }
+}
+
 TEST(PairSearch, TouchingAndApproachingIsNowSeparatingIsNever) {
   std::vector<double> rec(3 * kStride, 0.0);
   double* o = &rec[kStride];

@@ -46,6 +46,9 @@ TEST(Plane, LinearApproach) {
   EXPECT_DOUBLE_EQ(time_to_plane(0.5, 0.25), 2.0);
   EXPECT_EQ(time_to_plane(0.5, -0.25), kNever);
   EXPECT_EQ(time_to_plane(-1e-16, 1.0), 0.0);
+  EXPECT_EQ(time_to_plane(0.5, 0.0), kNever);  // at rest, as the sideways search asks for vx = 0
+  // A NaN speed (a broken state, which the watchdog names) must not read as touching now.
+  EXPECT_EQ(time_to_plane(-1e-16, std::nan("")), kNever);
 }
 
 TEST(Floor, FreeFallFromRest) {

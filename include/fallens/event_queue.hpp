@@ -2,15 +2,15 @@
 // The event queue: one pending event per particle (Smallenburg's EDMD, ed-speed.md), kept in
 // an event calendar after Paul (2007). Time is cut into buckets of width w counted from a
 // base time; an event's bucket is k = floor((t - base) / w), a non-decreasing function of t.
-//   * events with k <= cur (the bucket being drained) sit in a small binary heap ordered by
-//     (time, id): the earliest is its root;
+//   * events with k <= cur (the bucket being drained) sit in a small array sorted by (time, id),
+//     latest first: the earliest is its last entry;
 //   * events with cur < k < cur + nb sit unsorted in singly linked lists of entries, one per
 //     bucket (slot k mod nb), O(1) to insert; in large systems two (even ids in one, odd in
 //     the other), because there each entry is a cache miss and reading a bucket ahead of its
 //     turn is a chain of them (about 20): two chains walked side by side halve its length;
 //   * later events sit in an overflow list (or two), redistributed every nb buckets.
-// Because k is monotonic in t, every event in the heap is strictly earlier than every event
-// outside it, so the root is the global (time, id) minimum: the order of events is a function
+// Because k is monotonic in t, every event in the array is strictly earlier than every event
+// outside it, so its last entry is the global (time, id) minimum: the order of events is a function
 // of the state alone and does not depend on the bucket width, which only sets the speed. The
 // width adapts to the event rate (from event times, never wall-clock), keeping about eight
 // events per bucket.
@@ -20,9 +20,9 @@
 // entry and
 // leaves the old one where it is. An entry is taken for an event only if it agrees with its
 // id's current time: a list entry when its bucket is drained (entries whose id moved to another
-// bucket are dropped), a heap entry when it reaches the root. So an update writes one list
+// bucket are dropped), an entry of the drained bucket when it comes last. So an update writes one list
 // head, never the records of other ids (the cache misses that dominate large systems), and the
-// heap tracks no positions. Two entries of one id with the same time are one event: when the
+// array tracks no positions. Two entries of one id with the same time are one event: when the
 // first has been taken the id has a new time, or the second is that event itself.
 #include <algorithm>
 #include <cmath>
@@ -58,7 +58,7 @@ class EventQueue {
     nb_ = 64;
     while (nb_ < static_cast<int64_t>(n) / 2) nb_ <<= 1;
     heads_.assign(static_cast<size_t>(chains_ * (nb_ + 1)), -1);  // the last ones are the overflow
-    heap_.reserve(64);
+    draining_.reserve(64);
     entries_.reserve(static_cast<size_t>(entry_limit()) + 1);  // all it will ever hold
   }
 
@@ -82,38 +82,28 @@ class EventQueue {
 
   [[nodiscard]] int32_t top() {
     settle();
-    return heap_.empty() ? 0 : heap_[0].id;
+    return draining_.empty() ? 0 : draining_.back().id;
   }
   [[nodiscard]] double top_time() {
     settle();
-    return heap_.empty() ? kNever : heap_[0].time;
+    return draining_.empty() ? kNever : draining_.back().time;
   }
-  // The likely next event after the top, or -1: the earliest entry below the heap root that is
-  // current and not `skip`'s, searched best-first over a few nodes. A prefetch hint only. The
-  // engine skips the top's partner: a pair contact is usually predicted by both particles, so the
-  // partner's mirror entry comes right after it in the heap, and the collision makes it stale.
+  // The likely next event after the top, or -1: the earliest entry after the top that is current
+  // and not `skip`'s, among the next few. A prefetch hint only. The engine skips the top's
+  // partner: a pair contact is usually predicted by both particles, so the partner's mirror
+  // entry comes right after the top, and the collision makes it stale.
   [[nodiscard]] int32_t runner_up(int32_t skip) const {
-    const size_t n = heap_.size();
     constexpr int kVisits = 6;
-    size_t frontier[kVisits + 2];  // each visit removes one node and adds at most two
-    int count = 0;
-    for (size_t c = 1; c <= 2 && c < n; ++c) frontier[count++] = c;
-    for (int visit = 0; visit < kVisits && count > 0; ++visit) {
-      int best = 0;
-      for (int m = 1; m < count; ++m)
-        if (before(heap_[frontier[m]], heap_[frontier[best]])) best = m;
-      const size_t node = frontier[best];
-      frontier[best] = frontier[--count];
-      if (heap_[node].id != skip && current(heap_[node])) return heap_[node].id;
-      for (size_t c = 2 * node + 1; c <= 2 * node + 2 && c < n; ++c) frontier[count++] = c;
-    }
+    const auto n = static_cast<int32_t>(draining_.size());
+    for (int32_t k = n - 2; k >= 0 && k >= n - 1 - kVisits; --k)
+      if (draining_[k].id != skip && current(draining_[k])) return draining_[k].id;
     return -1;
   }
   // The events of the bucket being drained (the next few, in no order, maybe some dropped
   // ones) and how many buckets have been drained so far: hints for prefetching only.
   [[nodiscard]] uint32_t drained_buckets() const { return drained_; }
-  [[nodiscard]] int32_t current_count() const { return static_cast<int32_t>(heap_.size()); }
-  [[nodiscard]] int32_t current_id(int32_t k) const { return heap_[k].id; }
+  [[nodiscard]] int32_t current_count() const { return static_cast<int32_t>(draining_.size()); }
+  [[nodiscard]] int32_t current_id(int32_t k) const { return draining_[k].id; }
   // Walks the next bucket's lists one step per call, its two chains in turn, prefetching the
   // entry after and the event of the entry's id, so that the bucket is in cache when it starts
   // draining (a linked list is otherwise one dependent cache miss per entry in large systems);
@@ -144,7 +134,7 @@ class EventQueue {
   }
   [[nodiscard]] size_t bytes() const {
     return events_.capacity() * sizeof(Event) + entries_.capacity() * sizeof(Entry) +
-           heads_.capacity() * sizeof(int32_t) + heap_.capacity() * sizeof(HeapEntry);
+           heads_.capacity() * sizeof(int32_t) + draining_.capacity() * sizeof(TimedEntry);
   }
   // Introspection for tests and tuning.
   [[nodiscard]] double bucket_width() const { return width_; }
@@ -163,27 +153,27 @@ class EventQueue {
   [[nodiscard]] size_t head_index(int64_t slot, int32_t id) const {
     return static_cast<size_t>(chains_ * slot + (id & (chains_ - 1)));
   }
-  struct HeapEntry {
+  struct TimedEntry {
     double time;
     int32_t id;
   };
   static constexpr int kTargetPerBucket = 8;
   static constexpr int64_t kMaxEntriesPerId = 2;
 
-  static bool before(const HeapEntry& a, const HeapEntry& b) {
-    return a.time < b.time || (a.time == b.time && a.id < b.id);
+  static bool before(const TimedEntry& a, const TimedEntry& b) {
+    return (a.time < b.time) | ((a.time == b.time) & (a.id < b.id));
   }
   [[nodiscard]] int64_t entry_limit() const { return kMaxEntriesPerId * static_cast<int64_t>(events_.size()) + 64; }
   [[nodiscard]] double rel(double t) const { return (t - base_) * inv_width_; }
-  [[nodiscard]] bool current(const HeapEntry& e) const { return events_[e.id].time == e.time; }
+  [[nodiscard]] bool current(const TimedEntry& e) const { return events_[e.id].time == e.time; }
 
   // Drops stale entries at the root until it holds a pending event, drawing on the next
-  // buckets when the heap runs empty.
+  // buckets when the drained one runs empty.
   void settle() {
     if (!built_) build();
     while (true) {
-      while (!heap_.empty() && !current(heap_[0])) heap_pop();
-      if (!heap_.empty() || pending_ == 0) return;
+      while (!draining_.empty() && !current(draining_.back())) draining_.pop_back();
+      if (!draining_.empty() || pending_ == 0) return;
       refill();
     }
   }
@@ -192,8 +182,8 @@ class EventQueue {
   void place(int32_t id, double t, bool late = false) {
     const double r = rel(t);
     if (r < static_cast<double>(cur_ + 1)) {
-      heap_push(HeapEntry{t, id});
-      ++heap_inserts_;
+      file_draining(TimedEntry{t, id});
+      ++draining_inserts_;
       return;
     }
     const int64_t slot = r < static_cast<double>(cur_ + nb_) ? static_cast<int64_t>(r) & (nb_ - 1) : nb_;
@@ -244,32 +234,19 @@ class EventQueue {
     --filed_;
   }
 
-  void heap_push(HeapEntry e) {
-    heap_.push_back(e);
-    auto pos = static_cast<int32_t>(heap_.size()) - 1;
-    while (pos > 0) {
-      const int32_t parent = (pos - 1) >> 1;
-      if (!before(e, heap_[parent])) break;
-      heap_[pos] = heap_[parent];
-      pos = parent;
+  // Files an entry into the bucket being drained, sorted latest first, so that taking the
+  // earliest is a pop_back: the entries that come before it move up by one. The bucket holds
+  // about eight events and their left-behind entries, so the shift is short, and taking the top
+  // costs nothing, where a binary heap's sift takes a step per level, each a coin toss to the
+  // branch predictor (the array is 14 % faster on the paper's scene, docs/performance.md).
+  void file_draining(TimedEntry e) {
+    draining_.push_back(e);
+    size_t pos = draining_.size() - 1;
+    while (pos > 0 && before(draining_[pos - 1], e)) {
+      draining_[pos] = draining_[pos - 1];
+      --pos;
     }
-    heap_[pos] = e;
-  }
-  void heap_pop() {
-    const HeapEntry e = heap_.back();
-    heap_.pop_back();
-    const auto n = static_cast<int32_t>(heap_.size());
-    if (n == 0) return;
-    int32_t pos = 0;
-    while (true) {
-      int32_t c = 2 * pos + 1;
-      if (c >= n) break;
-      if (c + 1 < n && before(heap_[c + 1], heap_[c])) ++c;
-      if (!before(heap_[c], e)) break;
-      heap_[pos] = heap_[c];
-      pos = c;
-    }
-    heap_[pos] = e;
+    draining_[pos] = e;
   }
 
   // Every nb buckets: moves overflow entries whose time now falls within the calendar into
@@ -298,12 +275,12 @@ class EventQueue {
     }
   }
 
-  // The heap ran empty: advance to the next bucket holding a pending event and move its
-  // current entries into the heap.
+  // The drained bucket ran empty: advance to the next bucket holding a pending event and move
+  // its current entries into the array.
   void refill() {
     flush_filings();
     int64_t empty_run = 0;
-    while (heap_.empty()) {
+    while (draining_.empty()) {
       if (pending_ == 0) return;  // nothing pending at all
       if (empty_run > nb_) {
         // A whole calendar of empty buckets: everything left is in the overflow. Start a new
@@ -320,31 +297,35 @@ class EventQueue {
       if ((cur_ & (nb_ - 1)) == 0) redistribute_overflow();
       const int64_t slot = cur_ & (nb_ - 1);
       const auto k = static_cast<double>(cur_);
-      drain(slot, [this, k](int32_t id) {
+      size_t arrived = 0;
+      drain(slot, [this, k, &arrived](int32_t id) {
         const double t = events_[id].time;
         // Current only if its id's time is in this very bucket: an id whose time lies
-        // earlier is in the heap already, one whose time lies later is filed there.
+        // earlier is in the array already, one whose time lies later is filed there. Each
+        // entry is written and kept by its count, not by a branch: current or not is a coin
+        // toss to the branch predictor.
         const double r = rel(t);
-        if (r >= k && r < k + 1.0) {
-          heap_push(HeapEntry{t, id});
-          ++heap_inserts_;
-        }
+        if (arrived == arrivals_.size()) arrivals_.resize(2 * arrivals_.size() + 16);
+        arrivals_[arrived] = TimedEntry{t, id};
+        arrived += static_cast<size_t>((r >= k) & (r < k + 1.0));
       });
+      for (size_t m = 0; m < arrived; ++m) file_draining(arrivals_[m]);
+      draining_inserts_ += static_cast<int64_t>(arrived);
     }
     if (advances_ >= nb_) retune();
   }
 
-  // Keeps about kTargetPerBucket events entering the heap per bucket, and the overflow short.
+  // Keeps about kTargetPerBucket events entering the array per bucket, and the overflow short.
   void retune() {
-    const double per_bucket = static_cast<double>(heap_inserts_) / static_cast<double>(advances_);
+    const double per_bucket = static_cast<double>(draining_inserts_) / static_cast<double>(advances_);
     const bool crowded_overflow = overflow_length_ > static_cast<int64_t>(events_.size()) / 8;
     advances_ = 0;
-    heap_inserts_ = 0;
+    draining_inserts_ = 0;
     const double ratio = per_bucket / kTargetPerBucket;
     if (ratio > 0.5 && ratio < 2.0 && !crowded_overflow) return;
     double w = width_ * kTargetPerBucket / std::max(per_bucket, 0.25);
     if (crowded_overflow) w = std::max(w, 2.0 * width_);
-    rebucket(heap_[0].time, w);
+    rebucket(draining_.back().time, w);
   }
 
   // First filing of all events (called lazily at the first query).
@@ -374,24 +355,25 @@ class EventQueue {
     inv_width_ = 1.0 / width;
     cur_ = 0;
     advances_ = 0;
-    heap_inserts_ = 0;
+    draining_inserts_ = 0;
     overflow_length_ = 0;
     std::fill(heads_.begin(), heads_.end(), -1);
-    heap_.clear();
+    draining_.clear();
     entries_.clear();
     filings_ = 0;  // their ids are refiled below
     free_ = -1;
     filed_ = 0;
     walk_bucket_ = -1;
     for (int32_t id = 0; id < static_cast<int32_t>(events_.size()); ++id)
-      if (events_[id].time < kNever) place(id, events_[id].time);  // times before the base go to the heap
-    if (heap_.empty()) refill();
+      if (events_[id].time < kNever) place(id, events_[id].time);  // times before the base go to the array
+    if (draining_.empty()) refill();
   }
 
   std::vector<Event> events_;  // each id's pending event, time kNever if none
   std::vector<Entry> entries_;  // list entries, live and free
   std::vector<int32_t> heads_;
-  std::vector<HeapEntry> heap_;
+  std::vector<TimedEntry> draining_;  // the bucket being drained, latest first
+  std::vector<TimedEntry> arrivals_;  // refill's scratch: the current entries of a bucket
   int32_t free_ = -1;  // the first free entry
   int64_t filed_ = 0;  // entries in lists, current or not
   int64_t nb_ = 64;  // buckets in the calendar, a power of two
@@ -399,7 +381,7 @@ class EventQueue {
   double base_ = 0.0, width_ = 1.0, inv_width_ = 1.0;
   int64_t pending_ = 0;          // ids with a finite time
   int64_t overflow_length_ = 0;  // entries in the overflow, current or not
-  int64_t advances_ = 0, heap_inserts_ = 0, rebuilds_ = 0;
+  int64_t advances_ = 0, draining_inserts_ = 0, rebuilds_ = 0;
   uint32_t drained_ = 0;  // wraps; compared for change only
   static constexpr int64_t kWalkAhead = 2;  // the walk reaches at most this many buckets ahead
   int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is

@@ -10,7 +10,10 @@
 // square root, and on AVX2 machines four candidates at a time with no branch per candidate.
 // They agree to round-off, not bit for bit (the vector form fuses multiply-adds; a near tie
 // can go to another candidate), so a run's bits depend on the build's instruction set. (An
-// AVX-512 form with gathers, eight at a time, measured no faster here: a list holds about six.)
+// AVX-512 form with gathers, eight at a time, measured no faster on either machine this
+// project has run on: a list holds about six.) The vector form takes no branch per block:
+// whether a block holds a new earliest contact is a coin toss to the branch predictor, and a
+// branch there cost 4 % on the paper's scene.
 #include <cmath>
 #include <cstdint>
 
@@ -72,12 +75,15 @@ inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* re
   const __m256d g = _mm256_set1_pd(gravity), half_g = _mm256_set1_pd(0.5 * gravity);
   const __m256d sigma2 = _mm256_set1_pd(sigma * sigma), zero = _mm256_setzero_pd();
   const __m256d never = _mm256_set1_pd(INFINITY), floor_b = _mm256_set1_pd(-min_approach);
-  const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
-  int32_t winner = -1;
+  const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
+  // Each lane keeps its own earliest time and list position (strictly earlier wins, so within a
+  // lane the earlier entry wins a tie); one reduction at the end, with no branch per block.
+  __m256d lane_best = _mm256_set1_pd(best);
+  __m256i lane_winner = _mm256_set1_epi64x(-1);
   for (int32_t k = 0; k < count; k += 4) {
     // Lanes past the end read this block's first candidate again and are masked out.
-    const __m128i in_range = _mm_cmplt_epi32(lane, _mm_set1_epi32(count - k));
-    const __m256d live = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(in_range));
+    const __m256i position = _mm256_add_epi64(lane, _mm256_set1_epi64x(k));
+    const __m256d live = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(count), position));
     // Each record's x, y, vx, vy are one 32-byte load; four of them transposed give the four
     // coordinates across the lanes (AVX2 gathers are slower than this on current CPUs).
     const double* r[4];
@@ -104,18 +110,28 @@ inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* re
     const __m256d hitting = _mm256_andnot_pd(touching, _mm256_and_pd(approaching, _mm256_cmp_pd(disc, zero, _CMP_GT_OQ)));
     const __m256d root = _mm256_div_pd(cc, _mm256_sub_pd(_mm256_sqrt_pd(_mm256_max_pd(disc, zero)), bb));
     const __m256d t = _mm256_blendv_pd(_mm256_blendv_pd(never, zero, colliding), root, hitting);
-    // The minimum over the four lanes, then the first lane holding it.
-    const __m256d swapped = _mm256_permute4x64_pd(t, 0b01001110);
-    const __m256d m2 = _mm256_min_pd(t, swapped);
-    const __m256d m1 = _mm256_min_pd(m2, _mm256_permute_pd(m2, 0b0101));
-    const double t_min = _mm256_cvtsd_f64(m1);
-    if (t_min < best) {
-      best = t_min;
-      const int at_min = _mm256_movemask_pd(_mm256_cmp_pd(t, m1, _CMP_EQ_OQ));
-      winner = k + __builtin_ctz(static_cast<unsigned>(at_min));
-    }
+    const __m256d better = _mm256_cmp_pd(t, lane_best, _CMP_LT_OQ);
+    lane_best = _mm256_blendv_pd(lane_best, t, better);
+    lane_winner = _mm256_castpd_si256(
+        _mm256_blendv_pd(_mm256_castsi256_pd(lane_winner), _mm256_castsi256_pd(position), better));
   }
-  return winner;
+  // The minimum over the four lanes, then the earliest list position holding it.
+  const __m256d swapped = _mm256_permute4x64_pd(lane_best, 0b01001110);
+  const __m256d m2 = _mm256_min_pd(lane_best, swapped);
+  const __m256d m1 = _mm256_min_pd(m2, _mm256_permute_pd(m2, 0b0101));
+  const double t_min = _mm256_cvtsd_f64(m1);
+  if (!(t_min < best)) return -1;
+  best = t_min;
+  int at_min = _mm256_movemask_pd(_mm256_cmp_pd(lane_best, m1, _CMP_EQ_OQ));
+  int64_t w[4];
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w), lane_winner);
+  int64_t winner = INT64_MAX;
+  while (at_min) {
+    const int m = __builtin_ctz(static_cast<unsigned>(at_min));
+    at_min &= at_min - 1;
+    if (w[m] >= 0 && w[m] < winner) winner = w[m];
+  }
+  return static_cast<int32_t>(winner);
 }
 #pragma GCC diagnostic pop
 #endif

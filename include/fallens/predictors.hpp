@@ -32,7 +32,7 @@ inline double time_to_pair_contact(double rx, double ry, double vx, double vy, d
 // Linear approach of a coordinate to a fixed plane: `gap` >= 0 is the distance still to go
 // and `closing_speed` the rate at which it shrinks. Touching (gap <= 0) and closing: now.
 inline double time_to_plane(double gap, double closing_speed) {
-  if (closing_speed <= 0.0) return kNever;
+  if (!(closing_speed > 0.0)) return kNever;  // also a NaN speed: no event, never a bogus "now"
   return gap <= 0.0 ? 0.0 : gap / closing_speed;
 }
 
