@@ -107,7 +107,7 @@ static double core_clock_ghz() {
   std::vector<double> samples;
   for (int s = 0; s < 3; ++s) {
     uint64_t x = 3, k = 5;
-    constexpr int kRounds = 10000000;
+    constexpr int kRounds = 2000000;
     const auto t0 = Clock::now();
     for (int r = 0; r < kRounds; ++r)
       asm volatile(
