@@ -27,8 +27,9 @@ struct Reference {
 // Event-driven usage: pop the earliest, give it a later time, and now and then move others
 // (to later times, to never, to now), with times quantised so that exact ties are common.
 // `large`: the two chains and late filing the queue uses for large systems.
+// `crowded`, if given, receives how many buckets were drained as a heap.
 void exercise(int32_t n, uint64_t seed, int64_t steps, double quantum, double far_fraction,
-              bool large = false) {
+              bool large = false, int64_t* crowded = nullptr) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::exponential_distribution<double> ex(1.0);
@@ -66,6 +67,7 @@ void exercise(int32_t n, uint64_t seed, int64_t steps, double quantum, double fa
       else set(j, quantise(now + ex(rng) * scale));
     }
   }
+  if (crowded) *crowded = q.crowded_buckets();
 }
 
 }  // namespace
@@ -106,6 +108,16 @@ TEST(EventQueue, SingleParticleBouncesForever) {
 TEST(EventQueue, MatchesBruteForceSmall) { exercise(7, 1, 20000, 0.0, 0.0); }
 TEST(EventQueue, MatchesBruteForceWithTies) { exercise(300, 2, 100000, 0.01, 0.0); }
 TEST(EventQueue, MatchesBruteForceWithFarEvents) { exercise(1000, 3, 100000, 0.0, 0.05); }
+// Times on a coarse grid put hundreds of ids at one instant, which no bucket width separates:
+// such buckets are drained as a heap (a sorted array would cost O(n) a filing), in the same
+// (time, id) order.
+TEST(EventQueue, MatchesBruteForceWithCrowdedInstants) {
+  int64_t crowded = 0;
+  exercise(2000, 8, 60000, 0.5, 0.0, false, &crowded);
+  EXPECT_GT(crowded, 10);
+  exercise(2000, 9, 60000, 0.5, 0.0, true, &crowded);  // and with the large-system layout
+  EXPECT_GT(crowded, 10);
+}
 TEST(EventQueue, MatchesBruteForceLarge) { exercise(5000, 4, 100000, 1e-4, 0.001); }
 TEST(EventQueue, MatchesBruteForceWithTheLargeSystemLayout) {
   exercise(7, 1, 20000, 0.0, 0.0, true);

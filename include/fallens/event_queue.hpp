@@ -3,7 +3,8 @@
 // an event calendar after Paul (2007). Time is cut into buckets of width w counted from a
 // base time; an event's bucket is k = floor((t - base) / w), a non-decreasing function of t.
 //   * events with k <= cur (the bucket being drained) sit in a small array sorted by (time, id),
-//     latest first: the earliest is its last entry;
+//     latest first: the earliest is its last entry (a crowded bucket, beyond kSortedLimit
+//     entries, turns the array into a binary heap until it runs empty);
 //   * events with cur < k < cur + nb sit unsorted in singly linked lists of entries, one per
 //     bucket (slot k mod nb), O(1) to insert; in large systems two (even ids in one, odd in
 //     the other), because there each entry is a cache miss and reading a bucket ahead of its
@@ -82,11 +83,11 @@ class EventQueue {
 
   [[nodiscard]] int32_t top() {
     settle();
-    return draining_.empty() ? 0 : draining_.back().id;
+    return draining_.empty() ? 0 : earliest().id;
   }
   [[nodiscard]] double top_time() {
     settle();
-    return draining_.empty() ? kNever : draining_.back().time;
+    return draining_.empty() ? kNever : earliest().time;
   }
   // The likely next event after the top, or -1: the earliest entry after the top that is current
   // and not `skip`'s, among the next few. A prefetch hint only. The engine skips the top's
@@ -94,6 +95,7 @@ class EventQueue {
   // entry comes right after the top, and the collision makes it stale.
   [[nodiscard]] int32_t runner_up(int32_t skip) const {
     constexpr int kVisits = 6;
+    if (heap_mode_) return -1;  // a crowded bucket: no hint
     const auto n = static_cast<int32_t>(draining_.size());
     for (int32_t k = n - 2; k >= 0 && k >= n - 1 - kVisits; --k)
       if (draining_[k].id != skip && current(draining_[k])) return draining_[k].id;
@@ -134,11 +136,13 @@ class EventQueue {
   }
   [[nodiscard]] size_t bytes() const {
     return events_.capacity() * sizeof(Event) + entries_.capacity() * sizeof(Entry) +
-           heads_.capacity() * sizeof(int32_t) + draining_.capacity() * sizeof(TimedEntry);
+           heads_.capacity() * sizeof(int32_t) +
+           (draining_.capacity() + arrivals_.capacity()) * sizeof(TimedEntry);
   }
   // Introspection for tests and tuning.
   [[nodiscard]] double bucket_width() const { return width_; }
   [[nodiscard]] int64_t rebuilds() const { return rebuilds_; }
+  [[nodiscard]] int64_t crowded_buckets() const { return crowded_buckets_; }  // drained as a heap
   [[nodiscard]] int64_t entries_filed() const { return filed_; }
 
  private:
@@ -167,12 +171,12 @@ class EventQueue {
   [[nodiscard]] double rel(double t) const { return (t - base_) * inv_width_; }
   [[nodiscard]] bool current(const TimedEntry& e) const { return events_[e.id].time == e.time; }
 
-  // Drops stale entries at the root until it holds a pending event, drawing on the next
+  // Drops stale entries at the top until it holds a pending event, drawing on the next
   // buckets when the drained one runs empty.
   void settle() {
     if (!built_) build();
     while (true) {
-      while (!draining_.empty() && !current(draining_.back())) draining_.pop_back();
+      while (!draining_.empty() && !current(earliest())) take_earliest();
       if (!draining_.empty() || pending_ == 0) return;
       refill();
     }
@@ -238,9 +242,37 @@ class EventQueue {
   // earliest is a pop_back: the entries that come before it move up by one. The bucket holds
   // about eight events and their left-behind entries, so the shift is short, and taking the top
   // costs nothing, where a binary heap's sift takes a step per level, each a coin toss to the
-  // branch predictor (the array is 14 % faster on the paper's scene, docs/performance.md).
+  // branch predictor (the array is 14 % faster on the paper's scene, docs/performance.md). A
+  // bucket can still be crowded, by events at one instant (an exactly touching lattice puts
+  // thousands there) or a width not yet retuned to a risen event rate, and a sorted array would
+  // then cost O(n) a filing: beyond kSortedLimit entries it becomes a heap until it runs empty.
+  // (The paper's scene has buckets of 33-64 entries, current and left behind, often enough that
+  // a limit of 32 cost it 7 %; 64 costs it under 1 %.)
+  static constexpr size_t kSortedLimit = 64;
+  // The heap's order: its root (front) is the earliest entry.
+  static bool heap_later(const TimedEntry& a, const TimedEntry& b) { return before(b, a); }
+  [[nodiscard]] const TimedEntry& earliest() const { return heap_mode_ ? draining_.front() : draining_.back(); }
+  void take_earliest() {
+    if (heap_mode_) [[unlikely]] {
+      std::pop_heap(draining_.begin(), draining_.end(), heap_later);
+      draining_.pop_back();
+      heap_mode_ = !draining_.empty();
+      return;
+    }
+    draining_.pop_back();
+  }
   void file_draining(TimedEntry e) {
     draining_.push_back(e);
+    if (heap_mode_) [[unlikely]] {
+      std::push_heap(draining_.begin(), draining_.end(), heap_later);
+      return;
+    }
+    if (draining_.size() > kSortedLimit) [[unlikely]] {
+      std::make_heap(draining_.begin(), draining_.end(), heap_later);
+      heap_mode_ = true;
+      ++crowded_buckets_;
+      return;
+    }
     size_t pos = draining_.size() - 1;
     while (pos > 0 && before(draining_[pos - 1], e)) {
       draining_[pos] = draining_[pos - 1];
@@ -325,7 +357,7 @@ class EventQueue {
     if (ratio > 0.5 && ratio < 2.0 && !crowded_overflow) return;
     double w = width_ * kTargetPerBucket / std::max(per_bucket, 0.25);
     if (crowded_overflow) w = std::max(w, 2.0 * width_);
-    rebucket(draining_.back().time, w);
+    rebucket(earliest().time, w);
   }
 
   // First filing of all events (called lazily at the first query).
@@ -359,6 +391,7 @@ class EventQueue {
     overflow_length_ = 0;
     std::fill(heads_.begin(), heads_.end(), -1);
     draining_.clear();
+    heap_mode_ = false;
     entries_.clear();
     filings_ = 0;  // their ids are refiled below
     free_ = -1;
@@ -372,7 +405,8 @@ class EventQueue {
   std::vector<Event> events_;  // each id's pending event, time kNever if none
   std::vector<Entry> entries_;  // list entries, live and free
   std::vector<int32_t> heads_;
-  std::vector<TimedEntry> draining_;  // the bucket being drained, latest first
+  std::vector<TimedEntry> draining_;  // the bucket being drained, latest first (or a heap)
+  bool heap_mode_ = false;            // draining_ is a binary heap, its root the earliest
   std::vector<TimedEntry> arrivals_;  // refill's scratch: the current entries of a bucket
   int32_t free_ = -1;  // the first free entry
   int64_t filed_ = 0;  // entries in lists, current or not
@@ -381,7 +415,7 @@ class EventQueue {
   double base_ = 0.0, width_ = 1.0, inv_width_ = 1.0;
   int64_t pending_ = 0;          // ids with a finite time
   int64_t overflow_length_ = 0;  // entries in the overflow, current or not
-  int64_t advances_ = 0, draining_inserts_ = 0, rebuilds_ = 0;
+  int64_t advances_ = 0, draining_inserts_ = 0, rebuilds_ = 0, crowded_buckets_ = 0;
   uint32_t drained_ = 0;  // wraps; compared for change only
   static constexpr int64_t kWalkAhead = 2;  // the walk reaches at most this many buckets ahead
   int64_t walk_bucket_ = -1;  // the bucket prefetch_next_bucket walks, and where it is
