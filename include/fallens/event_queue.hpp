@@ -187,7 +187,6 @@ class EventQueue {
     const double r = rel(t);
     if (r < static_cast<double>(cur_ + 1)) {
       file_draining(TimedEntry{t, id});
-      ++draining_inserts_;
       return;
     }
     const int64_t slot = r < static_cast<double>(cur_ + nb_) ? static_cast<int64_t>(r) & (nb_ - 1) : nb_;
@@ -242,7 +241,7 @@ class EventQueue {
   // earliest is a pop_back: the entries that come before it move up by one. The bucket holds
   // about eight events and their left-behind entries, so the shift is short, and taking the top
   // costs nothing, where a binary heap's sift takes a step per level, each a coin toss to the
-  // branch predictor (the array is 14 % faster on the paper's scene, docs/performance.md). A
+  // branch predictor (the array made the paper's scene about 10 % faster, docs/performance.md). A
   // bucket can still be crowded, by events at one instant (an exactly touching lattice puts
   // thousands there) or a width not yet retuned to a risen event rate, and a sorted array would
   // then cost O(n) a filing: beyond kSortedLimit entries it becomes a heap until it runs empty.
@@ -262,6 +261,7 @@ class EventQueue {
     draining_.pop_back();
   }
   void file_draining(TimedEntry e) {
+    ++draining_inserts_;
     draining_.push_back(e);
     if (heap_mode_) [[unlikely]] {
       std::push_heap(draining_.begin(), draining_.end(), heap_later);
@@ -342,7 +342,6 @@ class EventQueue {
         arrived += static_cast<size_t>((r >= k) & (r < k + 1.0));
       });
       for (size_t m = 0; m < arrived; ++m) file_draining(arrivals_[m]);
-      draining_inserts_ += static_cast<int64_t>(arrived);
     }
     if (advances_ >= nb_) retune();
   }
