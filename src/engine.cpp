@@ -162,51 +162,84 @@ static inline double select(bool c, double a, double b) {
   return std::bit_cast<double>((std::bit_cast<uint64_t>(a) & mask) | (std::bit_cast<uint64_t>(b) & ~mask));
 }
 
-void Engine::predict(int32_t i) {
+// The three steps of a prediction are forced inline: as calls (GCC would not inline them) the
+// prediction passed through memory and the paper's scene ran 7 % slower.
+[[gnu::always_inline]] inline Engine::Prediction Engine::sideways_event(int32_t i) const {
   const Body& b = bodies_[i];
-  double best = kNever;
-  int32_t partner = kNone;
-  uint32_t partner_collisions = 0;
+  // The nearer of the wall and the shell's side, one linear flight to either.
+  const ShellCentre shell = this->shell(i);  // a copy: the filing rewrites the record
+  const double h = shell_half_width_;
+  // Selects, not branches: the sign of vx is a coin toss to the branch predictor (2 % on the
+  // paper's scene). A ball at rest sideways (vx = 0) gets kNever from time_to_plane.
+  const bool leftward = b.vx < 0.0;
+  const double wall = select(leftward, b.x - radius_, width_ - radius_ - b.x);
+  const double side = select(leftward, b.x - (shell.x - h), shell.x + h - b.x);
+  const int32_t wall_kind = leftward ? kLeftWall : kRightWall;
+  Prediction p{kNever, kNone, 0, shell};
+  const double dt = time_to_plane(std::min(wall, side), std::fabs(b.vx));
+  if (dt < p.best) {
+    p.best = dt;
+    p.partner = wall <= side ? wall_kind : kShellExit;
+  }
+  return p;
+}
+
+// The contact search of particle i, to beat the earliest event found so far.
+[[gnu::always_inline]] inline PairSearch Engine::pair_search(int32_t i, double best) const {
+  const Body& b = bodies_[i];
+  return PairSearch{FlightState{b.x, b.y, b.vx, b.vy, b.t}, neighbours_.ids(i), neighbours_.count(i), best, -1};
+}
+
+// The winner of a contact search, if one beat the events found before it.
+[[gnu::always_inline]] inline void Engine::take_pair_contact(Prediction& p, const PairSearch& s) const {
+  if (s.winner < 0) return;
+  p.best = s.best;
+  p.partner = s.ids[s.winner];
+  p.partner_collisions = bodies_[p.partner].collisions;
+}
+
+[[gnu::always_inline]] inline void Engine::finish_prediction(int32_t i, Prediction p) {
+  const Body& b = bodies_[i];
+  double& best = p.best;
   const auto consider = [&](double dt, int32_t kind) {
     if (dt < best) {
       best = dt;
-      partner = kind;
+      p.partner = kind;
     }
   };
-  // Sideways, the nearer of the wall and the shell's side, one linear flight to either.
-  const ShellCentre shell = this->shell(i);  // a copy: the update below rewrites the record
-  const double h = shell_half_width_;
-  {
-    // Selects, not branches: the sign of vx is a coin toss to the branch predictor (2 % on the
-    // paper's scene). A ball at rest sideways (vx = 0) gets kNever from time_to_plane.
-    const bool leftward = b.vx < 0.0;
-    const double wall = select(leftward, b.x - radius_, width_ - radius_ - b.x);
-    const double side = select(leftward, b.x - (shell.x - h), shell.x + h - b.x);
-    const int32_t wall_kind = leftward ? kLeftWall : kRightWall;
-    consider(time_to_plane(std::min(wall, side), std::fabs(b.vx)), wall <= side ? wall_kind : kShellExit);
-  }
-  const int32_t* ids = neighbours_.ids(i);
-  const int32_t k = earliest_pair_contact(FlightState{b.x, b.y, b.vx, b.vy, b.t}, &bodies_.data()->x,
-                                          sizeof(Body) / sizeof(double), ids, neighbours_.count(i), gravity_,
-                                          sigma_, min_approach_, best);
-  if (k >= 0) {
-    partner = ids[k];
-    partner_collisions = bodies_[partner].collisions;
-  }
-
   // Vertically, the shell's top or bottom at height +- h above its moving centre, where the
   // height z is a parabola under gravity g - a >= 0 (a rise that stays below the top comes
   // back down to the bottom), and the piston. Each root is taken only if the flight can reach
   // that far before the earliest event so far: rising by at most max(v, 0) t, falling by at
   // most max(-v, 0) t + g t^2 / 2. The margin in the lists' sigma covers the round-off.
-  const double z = b.y - (shell.y + frame_.y(b.t)), vz = b.vy - frame_.vy(b.t), gz = gravity_ - frame_.a;
+  const double h = shell_half_width_;
+  const double z = b.y - (p.shell.y + frame_.y(b.t)), vz = b.vy - frame_.vy(b.t), gz = gravity_ - frame_.a;
   if (!(std::max(vz, 0.0) * best < h - z && (std::max(-vz, 0.0) + 0.5 * gz * best) * best < h + z)) {
     const double up = time_to_ceiling(z, vz, gz, h);
     consider(up < kNever ? up : time_to_floor(z, vz, gz, -h), kShellExit);
   }
   if (phase_.piston_present && !((std::max(-b.vy, 0.0) + 0.5 * gravity_ * best) * best < b.y - radius_))
     consider(time_to_floor(b.y, b.vy, gravity_, radius_), kPiston);
-  queue_.update(i, b.t + best, PendingEvent{partner, partner_collisions, shell});
+  queue_.update(i, b.t + best, PendingEvent{p.partner, p.partner_collisions, p.shell});
+}
+
+void Engine::predict(int32_t i) {
+  Prediction p = sideways_event(i);
+  PairSearch s = pair_search(i, p.best);
+  s.winner = earliest_pair_contact(s.flight, &bodies_.data()->x, kBodyStride, s.ids, s.count, gravity_, sigma_,
+                                   min_approach_, s.best);
+  take_pair_contact(p, s);
+  finish_prediction(i, p);
+}
+
+void Engine::predict_partners(int32_t i, int32_t j) {
+  Prediction p = sideways_event(i), q = sideways_event(j);
+  PairSearch si = pair_search(i, p.best), sj = pair_search(j, q.best);
+  earliest_pair_contacts(si, sj, &bodies_.data()->x, kBodyStride, gravity_, sigma_, min_approach_);
+  take_pair_contact(p, si);
+  take_pair_contact(q, sj);
+  finish_prediction(i, p);
+  finish_prediction(j, q);
 }
 
 StopReason Engine::run_until(double t_target) {
@@ -432,8 +465,7 @@ bool Engine::collide_pair(int32_t i, int32_t j, double t, StopReason& stop) {
     notify(CollisionRecord{t, i, j, dp.px, dp.py, nx, ny, b1.x - radius_ * nx, b1.y - radius_ * ny,
                            e_before - e_after, tc});
   }
-  predict(i);
-  predict(j);
+  predict_partners(i, j);
   return true;
 }
 

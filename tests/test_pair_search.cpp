@@ -213,3 +213,34 @@ TEST(PairSearch, Avx2FormAgreesWithScalar) {
   expect_same_as_scalar(&earliest_pair_contact_avx2);
 #endif
 }
+
+// Two searches side by side (the partners of a collision) give what each gives alone, bit for
+// bit, whatever the two lists' lengths: one list may run out blocks before the other.
+TEST(PairSearch, TwoSearchesSideBySideMatchEachAlone) {
+  std::mt19937_64 rng(31);
+  int found = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int count_a = 1 + trial % 15, count_b = 1 + (trial / 15) % 15;
+    const double g = trial % 2 ? 9.81 : 0.0;
+    const double floor = trial % 3 == 0 ? 0.5 : 0.0;
+    const Scene sa = random_scene(rng, count_a, g, trial % 3 == 0);
+    Scene sb = random_scene(rng, count_b, g);
+    // Both lists index one array of records, as the engine's do: b's records go after a's.
+    std::vector<double> records = sa.records;
+    const auto offset = static_cast<int32_t>(sa.records.size() / kStride);
+    records.insert(records.end(), sb.records.begin(), sb.records.end());
+    for (int32_t& id : sb.ids) id += offset;
+    const double best_a = trial % 4 == 0 ? 0.05 : kNever, best_b = trial % 5 == 0 ? 0.03 : kNever;
+    PairSearch a{sa.self, sa.ids.data(), count_a, best_a, -7}, b{sb.self, sb.ids.data(), count_b, best_b, -7};
+    earliest_pair_contacts(a, b, records.data(), kStride, g, 1.0, floor);
+    double alone_a = best_a, alone_b = best_b;
+    const int32_t wa = earliest_pair_contact(sa.self, records.data(), kStride, sa.ids.data(), count_a, g, 1.0, floor, alone_a);
+    const int32_t wb = earliest_pair_contact(sb.self, records.data(), kStride, sb.ids.data(), count_b, g, 1.0, floor, alone_b);
+    ASSERT_EQ(a.winner, wa) << "trial " << trial;
+    ASSERT_EQ(b.winner, wb) << "trial " << trial;
+    EXPECT_EQ(std::memcmp(&a.best, &alone_a, sizeof(double)), 0) << "trial " << trial;
+    EXPECT_EQ(std::memcmp(&b.best, &alone_b, sizeof(double)), 0) << "trial " << trial;
+    found += (wa >= 0) + (wb >= 0);
+  }
+  EXPECT_GT(found, 10000);  // most searches find a contact, so the winners are compared
+}

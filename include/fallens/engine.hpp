@@ -17,6 +17,8 @@
 
 namespace fallens {
 
+struct PairSearch;  // pair_search.hpp: the engine's contact searches, kept out of this header
+
 // How a run ended. Everything but kOk is a watchdog stop with a named cause.
 enum class RunStatus : int32_t {
   kOk = 0,
@@ -150,7 +152,22 @@ class Engine {
   template <bool Rough, bool Observed>
   StopReason advance_to(double t_stop);
   void fly(Body& b, double t) const;
+  // A particle's next event, from its list, the walls, its shell and the piston, filed in the
+  // queue; in three steps (the sideways event, the pairs, then the vertical events and the
+  // filing), so that the partners of a collision can have their contact searches side by side.
   void predict(int32_t i);
+  void predict_partners(int32_t i, int32_t j);  // predict(i), then predict(j), bit for bit
+  struct Prediction {  // the earliest event found so far
+    double best;       // its time from the particle's own time
+    int32_t partner;
+    uint32_t partner_collisions;
+    ShellCentre shell;
+  };
+  [[nodiscard]] Prediction sideways_event(int32_t i) const;
+  [[nodiscard]] PairSearch pair_search(int32_t i, double best) const;
+  void take_pair_contact(Prediction& p, const PairSearch& s) const;
+  void finish_prediction(int32_t i, Prediction p);
+  static constexpr int kBodyStride = sizeof(Body) / sizeof(double);
   template <bool Rough, bool Observed>
   bool collide_pair(int32_t i, int32_t j, double t, StopReason& stop);
   template <bool Rough, bool Observed>

@@ -14,6 +14,7 @@
 // project has run on: a list holds about six.) The vector form takes no branch per block:
 // whether a block holds a new earliest contact is a coin toss to the branch predictor, and a
 // branch there cost 4 % on the paper's scene.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -67,22 +68,23 @@ inline int32_t earliest_pair_contact_scalar(const FlightState& b, const double* 
 // -Wmaybe-uninitialized then reports at every use (GCC bug 105593); nothing here is undefined.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* records, int stride,
-                                          const int32_t* ids, int32_t count, double gravity,
-                                          double sigma, double min_approach, double& best) {
-  const __m256d bx = _mm256_set1_pd(b.x), by = _mm256_set1_pd(b.y);
-  const __m256d bvx = _mm256_set1_pd(b.vx), bvy = _mm256_set1_pd(b.vy), bt = _mm256_set1_pd(b.t);
-  const __m256d g = _mm256_set1_pd(gravity), half_g = _mm256_set1_pd(0.5 * gravity);
-  const __m256d sigma2 = _mm256_set1_pd(sigma * sigma), zero = _mm256_setzero_pd();
-  const __m256d never = _mm256_set1_pd(INFINITY), floor_b = _mm256_set1_pd(-min_approach);
-  const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
-  // Each lane keeps its own earliest time and list position (strictly earlier wins, so within a
-  // lane the earlier entry wins a tie); one reduction at the end, with no branch per block.
-  __m256d lane_best = _mm256_set1_pd(best);
-  __m256i lane_winner = _mm256_set1_epi64x(-1);
-  for (int32_t k = 0; k < count; k += 4) {
+// One search in progress: the searching particle broadcast across four lanes, and each lane's
+// earliest time and list position so far (strictly earlier wins, so within a lane the earlier
+// entry wins a tie); one reduction at the end, with no branch per block.
+class PairContactLanes {
+ public:
+  PairContactLanes(const FlightState& b, double gravity, double sigma, double min_approach, double best)
+      : bx_(_mm256_set1_pd(b.x)), by_(_mm256_set1_pd(b.y)), bvx_(_mm256_set1_pd(b.vx)),
+        bvy_(_mm256_set1_pd(b.vy)), bt_(_mm256_set1_pd(b.t)), g_(_mm256_set1_pd(gravity)),
+        half_g_(_mm256_set1_pd(0.5 * gravity)), sigma2_(_mm256_set1_pd(sigma * sigma)),
+        floor_b_(_mm256_set1_pd(-min_approach)), lane_best_(_mm256_set1_pd(best)),
+        lane_winner_(_mm256_set1_epi64x(-1)) {}
+
+  // Candidates k .. k + 3 of the list (k < count).
+  void block(const double* records, int stride, const int32_t* ids, int32_t count, int32_t k) {
+    const __m256d zero = _mm256_setzero_pd(), never = _mm256_set1_pd(INFINITY);
     // Lanes past the end read this block's first candidate again and are masked out.
-    const __m256i position = _mm256_add_epi64(lane, _mm256_set1_epi64x(k));
+    const __m256i position = _mm256_add_epi64(_mm256_setr_epi64x(0, 1, 2, 3), _mm256_set1_epi64x(k));
     const __m256d live = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(count), position));
     // Each record's x, y, vx, vy are one 32-byte load; four of them transposed give the four
     // coordinates across the lanes (AVX2 gathers are slower than this on current CPUs).
@@ -95,43 +97,60 @@ inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* re
     const __m256d ox = _mm256_permute2f128_pd(lo01, lo23, 0x20), ovx = _mm256_permute2f128_pd(lo01, lo23, 0x31);
     const __m256d oy = _mm256_permute2f128_pd(hi01, hi23, 0x20), ovy = _mm256_permute2f128_pd(hi01, hi23, 0x31);
     const __m256d ot = _mm256_setr_pd(r[0][4], r[1][4], r[2][4], r[3][4]);
-    const __m256d dt = _mm256_sub_pd(bt, ot);
-    const __m256d rx = _mm256_sub_pd(bx, _mm256_fmadd_pd(ovx, dt, ox));
-    const __m256d ry = _mm256_sub_pd(by, _mm256_fmadd_pd(_mm256_fnmadd_pd(half_g, dt, ovy), dt, oy));
-    const __m256d vx = _mm256_sub_pd(bvx, ovx);
-    const __m256d vy = _mm256_sub_pd(bvy, _mm256_fnmadd_pd(g, dt, ovy));
+    const __m256d dt = _mm256_sub_pd(bt_, ot);
+    const __m256d rx = _mm256_sub_pd(bx_, _mm256_fmadd_pd(ovx, dt, ox));
+    const __m256d ry = _mm256_sub_pd(by_, _mm256_fmadd_pd(_mm256_fnmadd_pd(half_g_, dt, ovy), dt, oy));
+    const __m256d vx = _mm256_sub_pd(bvx_, ovx);
+    const __m256d vy = _mm256_sub_pd(bvy_, _mm256_fnmadd_pd(g_, dt, ovy));
     const __m256d bb = _mm256_fmadd_pd(rx, vx, _mm256_mul_pd(ry, vy));
-    const __m256d cc = _mm256_fmsub_pd(rx, rx, _mm256_fnmadd_pd(ry, ry, sigma2));
+    const __m256d cc = _mm256_fmsub_pd(rx, rx, _mm256_fnmadd_pd(ry, ry, sigma2_));
     const __m256d v2 = _mm256_fmadd_pd(vx, vx, _mm256_mul_pd(vy, vy));
     const __m256d disc = _mm256_fmsub_pd(bb, bb, _mm256_mul_pd(v2, cc));
     const __m256d approaching = _mm256_and_pd(live, _mm256_cmp_pd(bb, zero, _CMP_LT_OQ));
     const __m256d touching = _mm256_and_pd(approaching, _mm256_cmp_pd(cc, zero, _CMP_LE_OQ));
-    const __m256d colliding = _mm256_and_pd(touching, _mm256_cmp_pd(bb, floor_b, _CMP_LT_OQ));
+    const __m256d colliding = _mm256_and_pd(touching, _mm256_cmp_pd(bb, floor_b_, _CMP_LT_OQ));
     const __m256d hitting = _mm256_andnot_pd(touching, _mm256_and_pd(approaching, _mm256_cmp_pd(disc, zero, _CMP_GT_OQ)));
     const __m256d root = _mm256_div_pd(cc, _mm256_sub_pd(_mm256_sqrt_pd(_mm256_max_pd(disc, zero)), bb));
     const __m256d t = _mm256_blendv_pd(_mm256_blendv_pd(never, zero, colliding), root, hitting);
-    const __m256d better = _mm256_cmp_pd(t, lane_best, _CMP_LT_OQ);
-    lane_best = _mm256_blendv_pd(lane_best, t, better);
-    lane_winner = _mm256_castpd_si256(
-        _mm256_blendv_pd(_mm256_castsi256_pd(lane_winner), _mm256_castsi256_pd(position), better));
+    const __m256d better = _mm256_cmp_pd(t, lane_best_, _CMP_LT_OQ);
+    lane_best_ = _mm256_blendv_pd(lane_best_, t, better);
+    lane_winner_ = _mm256_castpd_si256(
+        _mm256_blendv_pd(_mm256_castsi256_pd(lane_winner_), _mm256_castsi256_pd(position), better));
   }
-  // The minimum over the four lanes, then the earliest list position holding it.
-  const __m256d swapped = _mm256_permute4x64_pd(lane_best, 0b01001110);
-  const __m256d m2 = _mm256_min_pd(lane_best, swapped);
-  const __m256d m1 = _mm256_min_pd(m2, _mm256_permute_pd(m2, 0b0101));
-  const double t_min = _mm256_cvtsd_f64(m1);
-  if (!(t_min < best)) return -1;
-  best = t_min;
-  int at_min = _mm256_movemask_pd(_mm256_cmp_pd(lane_best, m1, _CMP_EQ_OQ));
-  int64_t w[4];
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w), lane_winner);
-  int64_t winner = INT64_MAX;
-  while (at_min) {
-    const int m = __builtin_ctz(static_cast<unsigned>(at_min));
-    at_min &= at_min - 1;
-    if (w[m] >= 0 && w[m] < winner) winner = w[m];
+
+  // The minimum over the four lanes, then the earliest list position holding it: the winner,
+  // or -1 if none beats `best` (then `best` is kept).
+  int32_t finish(double& best) const {
+    const __m256d swapped = _mm256_permute4x64_pd(lane_best_, 0b01001110);
+    const __m256d m2 = _mm256_min_pd(lane_best_, swapped);
+    const __m256d m1 = _mm256_min_pd(m2, _mm256_permute_pd(m2, 0b0101));
+    const double t_min = _mm256_cvtsd_f64(m1);
+    if (!(t_min < best)) return -1;
+    best = t_min;
+    int at_min = _mm256_movemask_pd(_mm256_cmp_pd(lane_best_, m1, _CMP_EQ_OQ));
+    int64_t w[4];
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w), lane_winner_);
+    int64_t winner = INT64_MAX;
+    while (at_min) {  // the lanes holding t_min < best all hold a position
+      const int m = __builtin_ctz(static_cast<unsigned>(at_min));
+      at_min &= at_min - 1;
+      winner = std::min(winner, w[m]);
+    }
+    return static_cast<int32_t>(winner);
   }
-  return static_cast<int32_t>(winner);
+
+ private:
+  __m256d bx_, by_, bvx_, bvy_, bt_, g_, half_g_, sigma2_, floor_b_;
+  __m256d lane_best_;
+  __m256i lane_winner_;
+};
+
+inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* records, int stride,
+                                          const int32_t* ids, int32_t count, double gravity,
+                                          double sigma, double min_approach, double& best) {
+  PairContactLanes lanes(b, gravity, sigma, min_approach, best);
+  for (int32_t k = 0; k < count; k += 4) lanes.block(records, stride, ids, count, k);
+  return lanes.finish(best);
 }
 #pragma GCC diagnostic pop
 #endif
@@ -143,6 +162,35 @@ inline int32_t earliest_pair_contact(const FlightState& b, const double* records
   return earliest_pair_contact_avx2(b, records, stride, ids, count, gravity, sigma, min_approach, best);
 #else
   return earliest_pair_contact_scalar(b, records, stride, ids, count, gravity, sigma, min_approach, best);
+#endif
+}
+
+// Two searches at once, the partners of a collision each against its own list. Their blocks
+// alternate, so that the core works on one search's square roots and divisions while the
+// other's wait: a search is a chain of them, and one search after the other left the second
+// waiting behind the first (side by side, the paper's scene runs 3.6 % faster, 100 paired
+// rounds). Each result is the one earliest_pair_contact gives, bit for bit.
+struct PairSearch {
+  FlightState flight;
+  const int32_t* ids;
+  int32_t count;
+  double best;     // in: the earliest event so far; out: the earliest, the pair's if one wins
+  int32_t winner;  // out: the winning list position, or -1
+};
+inline void earliest_pair_contacts(PairSearch& a, PairSearch& b, const double* records, int stride,
+                                   double gravity, double sigma, double min_approach) {
+#if defined(__AVX2__) && defined(__FMA__)
+  PairContactLanes la(a.flight, gravity, sigma, min_approach, a.best);
+  PairContactLanes lb(b.flight, gravity, sigma, min_approach, b.best);
+  for (int32_t k = 0; k < std::max(a.count, b.count); k += 4) {
+    if (k < a.count) la.block(records, stride, a.ids, a.count, k);
+    if (k < b.count) lb.block(records, stride, b.ids, b.count, k);
+  }
+  a.winner = la.finish(a.best);
+  b.winner = lb.finish(b.best);
+#else
+  a.winner = earliest_pair_contact_scalar(a.flight, records, stride, a.ids, a.count, gravity, sigma, min_approach, a.best);
+  b.winner = earliest_pair_contact_scalar(b.flight, records, stride, b.ids, b.count, gravity, sigma, min_approach, b.best);
 #endif
 }
 
