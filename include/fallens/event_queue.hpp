@@ -273,8 +273,14 @@ class EventQueue {
       ++crowded_buckets_;
       return;
     }
+    // Past the entries earlier than e, then past those at its time with a smaller id: the order
+    // of before(), with one comparison a step (ties are rare, and the second loop short).
     size_t pos = draining_.size() - 1;
-    while (pos > 0 && before(draining_[pos - 1], e)) {
+    while (pos > 0 && draining_[pos - 1].time < e.time) {
+      draining_[pos] = draining_[pos - 1];
+      --pos;
+    }
+    while (pos > 0 && draining_[pos - 1].time == e.time && draining_[pos - 1].id < e.id) {
       draining_[pos] = draining_[pos - 1];
       --pos;
     }
