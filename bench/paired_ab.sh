@@ -7,7 +7,7 @@
 #   A, B    two fallens-bench executables (e.g. a worktree's build and build/fallens-bench)
 #   point   a size-series N (1000 ... 1000000) or "paper" (default 1000000)
 #   rounds  paired rounds (default 8); repeat: --repeat per run (default 1)
-# Prints each round, then the medians of A, of B and of the paired ratio.
+# Prints each round, then the medians of A, of B and of the paired ratio, with its quartiles.
 set -euo pipefail
 a=${1:?usage: paired_ab.sh A B [point] [rounds] [repeat]}
 b=${2:?usage: paired_ab.sh A B [point] [rounds] [repeat]}
@@ -33,5 +33,10 @@ for r in $(seq "$rounds"); do
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 ratios=(); for i in "${!ra[@]}"; do ratios+=("$(awk -v x="${ra[$i]}" -v y="${rb[$i]}" 'BEGIN {print y / x}')"); done
-printf 'median A %.4g events/s, B %.4g events/s, paired ratio B/A %.3f (%s, %d rounds)\n' \
-  "$(median "${ra[@]}")" "$(median "${rb[@]}")" "$(median "${ratios[@]}")" "$point" "$rounds"
+# The ratios' quartiles: the spread of one round, so a median outside it is more than noise. A
+# change of a few per cent needs many rounds here: with --repeat 1, 100 rounds of the paper
+# scene (about 90 s) put the median within about 1 %.
+quartile() { local q=$1; shift; printf '%s\n' "$@" | sort -g | awk -v q="$q" '{v[NR] = $1} END {i = int(q * (NR - 1)) + 1; print v[i]}'; }
+printf 'median A %.4g events/s, B %.4g events/s, paired ratio B/A %.3f (quartiles %.3f-%.3f; %s, %d rounds)\n' \
+  "$(median "${ra[@]}")" "$(median "${rb[@]}")" "$(median "${ratios[@]}")" \
+  "$(quartile 0.25 "${ratios[@]}")" "$(quartile 0.75 "${ratios[@]}")" "$point" "$rounds"
