@@ -188,9 +188,9 @@ inline void earliest_pair_contacts(PairSearch& a, PairSearch& b, const double* r
   }
   a.winner = la.finish(a.best);
   b.winner = lb.finish(b.best);
-#else
-  a.winner = earliest_pair_contact_scalar(a.flight, records, stride, a.ids, a.count, gravity, sigma, min_approach, a.best);
-  b.winner = earliest_pair_contact_scalar(b.flight, records, stride, b.ids, b.count, gravity, sigma, min_approach, b.best);
+#else  // one after the other: the same results by construction
+  a.winner = earliest_pair_contact(a.flight, records, stride, a.ids, a.count, gravity, sigma, min_approach, a.best);
+  b.winner = earliest_pair_contact(b.flight, records, stride, b.ids, b.count, gravity, sigma, min_approach, b.best);
 #endif
 }
 
