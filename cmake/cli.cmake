@@ -1,7 +1,7 @@
 # The ensemble engine (MPI master/worker) and the `fallens` command line on top of everything.
 get_filename_component(_fallens_root "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
 
-add_library(fallens_ensemble STATIC ${_fallens_root}/src/ensemble_runner.cpp)
+add_library(fallens_ensemble STATIC ${_fallens_root}/src/ensemble_runner.cpp ${_fallens_root}/src/background_writer.cpp)
 target_link_libraries(fallens_ensemble
   PUBLIC fallens_config fallens_measurements fallens_run_io fallens_summary MPI::MPI_CXX Threads::Threads
   PRIVATE fallens_warnings)
@@ -10,6 +10,9 @@ target_compile_definitions(fallens_ensemble PRIVATE FALLENS_VERSION="${PROJECT_V
 add_executable(fallens ${_fallens_root}/src/main.cpp)
 target_link_libraries(fallens PRIVATE fallens_ensemble CLI11::CLI11 fallens_warnings)
 target_compile_definitions(fallens PRIVATE FALLENS_VERSION="${PROJECT_VERSION}")
+
+# Rank 0's checkpoints, written off its MPI loop: order, failure, a bounded wait.
+fallens_add_test(test_background_writer SOURCES tests/test_background_writer.cpp LIBS fallens_ensemble LABELS unit)
 
 if(BUILD_TESTING)
   # The ensemble under mpirun: rank-count independence, resume after SIGKILL, failing runs,

@@ -26,6 +26,7 @@
 #include <system_error>
 #include <thread>
 
+#include "fallens/background_writer.hpp"
 #include "fallens/ensemble_summary.hpp"
 #include "fallens/file_seal.hpp"
 #include "fallens/h5_file.hpp"
@@ -428,22 +429,28 @@ class Master {
       // Stop handing out work, keep what has arrived; runs in flight are abandoned (resume redoes them).
       local.detach();
       const int sig = g_signal.load();
+      writer_.close();
+      raise_write_failure();
       finish(info, wanted, false);
-      std::cerr << "\nfallens: stopped by signal " << sig << "; " << finished_ << " of " << total_
+      std::cerr << "\nfallens: stopped by signal " << sig << "; " << finished_runs() << " of " << total_
                 << " runs kept (resume with --resume)\n";
       std::cout.flush();
       std::_Exit(exit_code_for_signal(sig));
     }
     local.join();
     drain_local();
+    writer_.close();
+    raise_write_failure();
     serving_ = false;  // every worker has been sent kStop and waits for the exit code
     served_ = true;
     if (opt_.progress_tty && finished_ != total_) std::fputc('\n', stderr);  // a target skipped runs
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    // The master's own cost: receiving, checkpointing and bookkeeping, not its worker thread.
-    std::fprintf(stderr, "[fallens] %lld runs in %.3f s (%.3g runs/s); rank 0 master busy %.1f%% of the time\n",
+    // The master's own cost: receiving and bookkeeping, not its worker thread; then what
+    // writing the checkpoints took, off the master's loop.
+    std::fprintf(stderr, "[fallens] %lld runs in %.3f s (%.3g runs/s); rank 0 master busy %.1f%% of the time, "
+                 "its checkpoint writer %.1f%%\n",
                  (long long)(finished_ - resumed_), elapsed, (finished_ - resumed_) / std::max(elapsed, 1e-9),
-                 100.0 * master_busy_ / std::max(elapsed, 1e-9));
+                 100.0 * master_busy_ / std::max(elapsed, 1e-9), 100.0 * writer_.busy_seconds() / std::max(elapsed, 1e-9));
     const int64_t failed = finish(info, wanted, true);
     if (failed > 0) {
       std::cerr << "fallens: " << failed << " of " << total_ << " runs failed (see /runs/*/status)\n";
@@ -455,7 +462,8 @@ class Master {
   [[nodiscard]] bool serving() const { return serving_; }
   [[nodiscard]] bool served() const { return served_; }
   [[nodiscard]] const fs::path& checkpoints() const { return dir_; }
-  [[nodiscard]] int64_t finished_runs() const { return finished_; }
+  // Runs whose checkpoints are on disk: those found on resuming and those written since.
+  [[nodiscard]] int64_t finished_runs() const { return resumed_ + writer_.written(); }
   void release_workers() {
     for (int r = 1; r < ranks_; ++r) {
       MPI_Recv(nullptr, 0, MPI_BYTE, r, kRequest, comm_, MPI_STATUS_IGNORE);
@@ -561,11 +569,12 @@ class Master {
       std::lock_guard lock(queue_mutex_);
       ready.swap(local_results_);
     }
-    for (auto& image : ready) store(image);
+    for (auto& image : ready) store(std::move(image));
   }
 
-  void store(const RunImage& image) {
-    write_checkpoint(dir_, image);
+  // A run is kept once its checkpoint is on disk; the writer does that off this loop, and a
+  // failure there (a full disk) stops the job at the loop's next turn.
+  void store(RunImage image) {
     {
       std::lock_guard lock(queue_mutex_);
       --in_flight_;
@@ -574,6 +583,11 @@ class Master {
     failed_ += image.status != "ok";
     report(image);
     apply_target(image);
+    const size_t bytes = image.bytes.size();
+    writer_.push([this, image = std::move(image)] { write_checkpoint(dir_, image); }, bytes);
+  }
+  void raise_write_failure() const {
+    if (const std::optional<std::string> failed = writer_.failure()) throw std::runtime_error(*failed);
   }
 
   // target_standard_error: a sweep point stops where target_cut says, decided on its runs in
@@ -635,6 +649,7 @@ class Master {
         if (!local_error_.empty()) throw std::runtime_error(local_error_ + "; stopping the job");
       }
       drain_local();
+      raise_write_failure();
       if (busy) master_busy_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_busy).count();
       if (g_signal.load() != 0) return true;
       if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -702,6 +717,9 @@ class Master {
   std::map<int64_t, int64_t> cut_;      // a stopped point's first run left out
   bool apply_target_ = false;
   double master_busy_ = 0.0;
+  // Rank 0's checkpoints, written in the order the runs came in; at most 256 MB wait (a file
+  // system slower than the runs then holds the loop back).
+  BackgroundWriter writer_{size_t{256} << 20};
   bool serving_ = false;  // runs are being handed out: only MPI_Abort stops the workers now
   bool served_ = false;   // all handed out and the workers released
   std::chrono::steady_clock::time_point start_;
