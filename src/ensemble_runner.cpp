@@ -420,9 +420,11 @@ class Master {
     try {
       stopped = serve();
     } catch (...) {
-      // A checkpoint that cannot be written (a full disk): the caller aborts the job, which
-      // ends the worker thread too; a joinable thread must not be destroyed.
+      // A checkpoint that cannot be written (a full disk), or rank 0's own run failing: the
+      // caller aborts the job, which ends the worker thread too; a joinable thread must not be
+      // destroyed. The runs that arrived are written first (after a failed write, none is).
       local.detach();
+      writer_.close();
       throw;
     }
     if (stopped) {
