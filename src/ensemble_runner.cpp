@@ -431,8 +431,7 @@ class Master {
       // Stop handing out work, keep what has arrived; runs in flight are abandoned (resume redoes them).
       local.detach();
       const int sig = g_signal.load();
-      writer_.close();
-      raise_write_failure();
+      write_arrived_runs();
       finish(info, wanted, false);
       std::cerr << "\nfallens: stopped by signal " << sig << "; " << finished_runs() << " of " << total_
                 << " runs kept (resume with --resume)\n";
@@ -441,8 +440,7 @@ class Master {
     }
     local.join();
     drain_local();
-    writer_.close();
-    raise_write_failure();
+    write_arrived_runs();
     serving_ = false;  // every worker has been sent kStop and waits for the exit code
     served_ = true;
     if (opt_.progress_tty && finished_ != total_) std::fputc('\n', stderr);  // a target skipped runs
@@ -590,6 +588,11 @@ class Master {
   }
   void raise_write_failure() const {
     if (const std::optional<std::string> failed = writer_.failure()) throw std::runtime_error(*failed);
+  }
+  // Before the checkpoints are assembled: every run that arrived is on disk, or the job stops.
+  void write_arrived_runs() {
+    writer_.close();
+    raise_write_failure();
   }
 
   // target_standard_error: a sweep point stops where target_cut says, decided on its runs in

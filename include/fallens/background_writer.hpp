@@ -1,7 +1,7 @@
 #pragma once
 // Writes on a thread of its own, in the order the writes were handed over, so that the loop
 // handing them over never waits on the file system. Rank 0's loop serves every rank and
-// checkpoints every run: creating a file has cost it up to 450 us here (docs/performance.md,
+// checkpoints every run: creating a file has cost it up to 700 us here (docs/performance.md,
 // session 16) and costs a metadata server's round trip on a cluster's parallel file system,
 // time in which no rank got its next run.
 #include <condition_variable>
