@@ -66,8 +66,11 @@ inline int32_t earliest_pair_contact_scalar(const FlightState& b, const double* 
 #if defined(__AVX2__) && defined(__FMA__)
 // GCC 12's own AVX headers start some intrinsics from an undefined vector, which its
 // -Wmaybe-uninitialized then reports at every use (GCC bug 105593); nothing here is undefined.
+// Clang has no such warning (and warns of an unknown one), so the silencing is GCC's alone.
+#if !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // One search in progress: the searching particle broadcast across four lanes, and each lane's
 // earliest time and list position so far (strictly earlier wins, so within a lane the earlier
 // entry wins a tie); one reduction at the end, with no branch per block.
@@ -152,7 +155,9 @@ inline int32_t earliest_pair_contact_avx2(const FlightState& b, const double* re
   for (int32_t k = 0; k < count; k += 4) lanes.block(records, stride, ids, count, k);
   return lanes.finish(best);
 }
+#if !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 #endif
 
 inline int32_t earliest_pair_contact(const FlightState& b, const double* records, int stride,
