@@ -4,10 +4,7 @@
 # is LLVM-based. Installs Debian's clang first if it is missing (as root).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! command -v clang++ >/dev/null; then
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq && apt-get install -y -qq --no-install-recommends clang
-fi
+bash scripts/install-deps.sh clang
 CC=clang CXX=clang++ cmake -S . -B build-clang -DCMAKE_CXX_FLAGS=-Werror
 cmake --build build-clang -j2
 cd build-clang

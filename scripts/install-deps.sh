@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages fallens needs to build, test, plot and run under Slurm.
+# Installs the Debian 12 packages fallens needs to build, test, plot and run under Slurm, and
+# any further packages named as arguments (scripts/clang-tests.sh: clang).
 # Idempotent: apt-get skips what is already installed. Run as root.
 set -euo pipefail
 PKGS=(
+  "$@"
   build-essential cmake pkg-config git
   libopenmpi-dev openmpi-bin
   libhdf5-dev hdf5-tools zlib1g-dev
