@@ -445,12 +445,13 @@ class Master {
     served_ = true;
     if (opt_.progress_tty && finished_ != total_) std::fputc('\n', stderr);  // a target skipped runs
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double span = std::max(elapsed, 1e-9);  // a divisor, for a job over in no time
     // The master's own cost: receiving and bookkeeping, not its worker thread; then what
     // writing the checkpoints took, off the master's loop.
     std::fprintf(stderr, "[fallens] %lld runs in %.3f s (%.3g runs/s); rank 0 master busy %.1f%% of the time, "
                  "its checkpoint writer %.1f%%\n",
-                 (long long)(finished_ - resumed_), elapsed, (finished_ - resumed_) / std::max(elapsed, 1e-9),
-                 100.0 * master_busy_ / std::max(elapsed, 1e-9), 100.0 * writer_.busy_seconds() / std::max(elapsed, 1e-9));
+                 (long long)(finished_ - resumed_), elapsed, (finished_ - resumed_) / span,
+                 100.0 * master_busy_ / span, 100.0 * writer_.busy_seconds() / span);
     const int64_t failed = finish(info, wanted, true);
     if (failed > 0) {
       std::cerr << "fallens: " << failed << " of " << total_ << " runs failed (see /runs/*/status)\n";
