@@ -29,7 +29,8 @@ void WallFrictionMap::add_band(const FrictionBand& band) {
 }
 
 const ContactCoefficients& WallFrictionMap::at_banded(double y) const {
-  if (y < edges_.front() || y >= edges_.back()) return base_;
+  // Written so that a NaN height also gets the base: upper_bound would return the end.
+  if (!(y >= edges_.front() && y < edges_.back())) return base_;
   const auto it = std::upper_bound(edges_.begin(), edges_.end(), y);
   return values_[static_cast<size_t>(it - edges_.begin()) - 1];
 }

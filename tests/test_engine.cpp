@@ -368,6 +368,9 @@ TEST(WallFrictionMap, UniformBandedAndStrip) {
   EXPECT_EQ(m.at(0.6).mu, 0.5);
   EXPECT_EQ(m.at(1.0).mu, 0.7);
   EXPECT_EQ(m.at(std::nextafter(0.0, -1.0)).mu, 1.0);
+  // Heights outside every band, a NaN among them, get the base itself (a NaN once read one
+  // past the last band's value).
+  for (double y : {std::nan(""), -HUGE_VAL, HUGE_VAL}) EXPECT_EQ(&m.at(y), &m.base()) << y;
   EXPECT_THROW(m.add_band({1.0, 1.0, {}}), std::invalid_argument);
 }
 
