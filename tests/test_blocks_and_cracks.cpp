@@ -372,6 +372,96 @@ TEST(BlocksAndCracks, CrackOpeningLaterIsDatedAndSteadyWidthIsNotStable) {
   EXPECT_FALSE(cracks[0].stable);
 }
 
+// Thirty rows of TwoBlocks' lattice (285 disks), cut below the rows named and lifted so that
+// each cut opens by its gap: cuts below rows 10 and 15 leave blocks of 95, 48 and 142 disks.
+struct CutRows {
+  TwoBlocks p;
+  ParticleArrays lattice;
+  CutRows() {
+    p.scene.particles.count =
+        lattice_count(p.scene.width, p.scene.particles.diameter, p.scene.protocol.lattice_spacing, 30);
+    lattice = build_initial_state(p.scene);
+  }
+  [[nodiscard]] int row(size_t i) const { return static_cast<int>(std::lround((lattice.y[i] - p.y0) / p.row_height)); }
+  struct Cut {
+    int row;
+    double gap;
+  };
+  [[nodiscard]] Snapshot at(double t, std::initializer_list<Cut> cuts) const {
+    Snapshot s{t, lattice.x, lattice.y, lattice.vx, lattice.vy, lattice.w};
+    for (size_t i = 0; i < s.y.size(); ++i)
+      for (const Cut& cut : cuts)
+        if (row(i) >= cut.row) s.y[i] += p.lift(cut.gap);
+    return s;
+  }
+  // Cracks after two analyses, 1 ms apart.
+  [[nodiscard]] std::vector<Crack> cracks(const Snapshot& first, const Snapshot& second) const {
+    BlocksAndCracks obs(every_millisecond(), 0.001, p.scene.gravity, kPileHeight);
+    obs.on_sample(first, p.context());
+    obs.on_sample(second, p.context());
+    return obs.cracks();
+  }
+};
+
+// The two blocks above a crack merge into one that holds more of the upper block than of the
+// lower: the crack below them goes on (it was closed and opened again at the same height when
+// an interface followed only its blocks' most-shared sources).
+TEST(BlocksAndCracks, AMergeAboveACrackDoesNotCloseIt) {
+  const CutRows r;
+  const double d = r.p.scene.particles.diameter;
+  const std::vector<Crack> cracks = r.cracks(r.at(0.0, {{10, 3 * d}, {15, 3 * d}}), r.at(0.001, {{10, 3 * d}}));
+  ASSERT_EQ(cracks.size(), 2u);
+  EXPECT_EQ(cracks[0].mass_below, 95.0 / 285.0);
+  EXPECT_LT(cracks[0].t_close, 0.0);
+  ASSERT_EQ(cracks[0].width.size(), 2u);
+  EXPECT_NEAR(cracks[0].width[1], r.p.width(3 * d), 1e-12);
+  EXPECT_EQ(cracks[1].mass_below, 143.0 / 285.0);
+  EXPECT_DOUBLE_EQ(cracks[1].t_close, 0.001);
+}
+
+// The mirror case: the two blocks below a crack merge into one that holds more of the lower.
+TEST(BlocksAndCracks, AMergeBelowACrackDoesNotCloseIt) {
+  const CutRows r;
+  const double d = r.p.scene.particles.diameter;
+  const std::vector<Crack> cracks = r.cracks(r.at(0.0, {{15, 3 * d}, {20, 3 * d}}), r.at(0.001, {{20, 3 * d}}));
+  ASSERT_EQ(cracks.size(), 2u);
+  EXPECT_DOUBLE_EQ(cracks[0].t_close, 0.001);
+  EXPECT_EQ(cracks[1].mass_below, 190.0 / 285.0);
+  EXPECT_LT(cracks[1].t_close, 0.0);
+  EXPECT_EQ(cracks[1].width.size(), 2u);
+}
+
+// The block above a crack splits, its upper part the larger: the crack goes on, the new one
+// opens at the second analysis.
+TEST(BlocksAndCracks, ASplitAboveACrackKeepsItAndOpensANewOne) {
+  const CutRows r;
+  const double d = r.p.scene.particles.diameter;
+  const std::vector<Crack> cracks = r.cracks(r.at(0.0, {{10, 3 * d}}), r.at(0.001, {{10, 3 * d}, {15, 3 * d}}));
+  ASSERT_EQ(cracks.size(), 2u);
+  EXPECT_LT(cracks[0].t_close, 0.0);
+  EXPECT_EQ(cracks[0].width.size(), 2u);
+  EXPECT_DOUBLE_EQ(cracks[1].t_open, 0.001);
+  EXPECT_EQ(cracks[1].mass_below, 143.0 / 285.0);
+}
+
+// Three disks of the upper block's lowest row drop back onto the lower block: fewer than a
+// block's least size (a row), so the lower block's source is still the lower block alone.
+TEST(BlocksAndCracks, AFewDisksHoppingAcrossDoNotCloseACrack) {
+  const CutRows r;
+  const double d = r.p.scene.particles.diameter;
+  Snapshot second = r.at(0.001, {{10, 3 * d}});
+  int dropped = 0;
+  for (size_t i = 0; i < second.y.size() && dropped < 3; ++i)
+    if (r.row(i) == 10) {
+      second.y[i] = r.lattice.y[i];
+      ++dropped;
+    }
+  const std::vector<Crack> cracks = r.cracks(r.at(0.0, {{10, 3 * d}}), second);
+  ASSERT_EQ(cracks.size(), 1u);
+  EXPECT_LT(cracks[0].t_close, 0.0);
+  EXPECT_EQ(cracks[0].width.size(), 2u);
+}
+
 TEST(BlocksAndCracks, BlockAccelerationsAndTheirProduct) {
   const TwoBlocks p;
   const double d = p.scene.particles.diameter, g = p.scene.gravity, dt = 1e-3;

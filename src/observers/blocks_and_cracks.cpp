@@ -208,16 +208,28 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
 
   if (!analysed_) bin_height_ = spec_.bin_height * 2.0 * c.radius;
 
-  // Ancestors: the previous block holding most of each block's particles (-1 if none did).
-  std::vector<int32_t> ancestor(blocks.size(), -1);
+  // Each block's sources: the blocks of the previous analysis that gave it most of its particles
+  // (`main_source`) or at least a row's worth (a block's least size; fewer are a few disks that
+  // hopped across), and of these the lowest and the highest in the previous bottom-to-top order
+  // (all -1 if no particle of it was in a block). A block formed by a merge has the merged
+  // blocks as sources.
+  std::vector<int32_t> main_source(blocks.size(), -1), lowest_source(blocks.size(), -1),
+      highest_source(blocks.size(), -1);
   if (analysed_) {
+    const auto least_block = static_cast<int64_t>(std::max(std::floor(c.width / (2.0 * c.radius)), 1.0));
     std::vector<int64_t> shared(last_block_count_);
     for (size_t b = 0; b < blocks.size(); ++b) {
       std::fill(shared.begin(), shared.end(), 0);
       for (const int32_t p : blocks[b].particles)
         if (const int32_t a = last_block_[static_cast<size_t>(p)]; a >= 0) ++shared[static_cast<size_t>(a)];
-      const auto best = std::max_element(shared.begin(), shared.end());
-      if (best != shared.end() && *best > 0) ancestor[b] = static_cast<int32_t>(best - shared.begin());
+      const auto most = std::max_element(shared.begin(), shared.end());
+      if (most == shared.end() || *most == 0) continue;
+      main_source[b] = lowest_source[b] = highest_source[b] = static_cast<int32_t>(most - shared.begin());
+      for (size_t a = 0; a < shared.size(); ++a)
+        if (shared[a] >= least_block) {
+          lowest_source[b] = std::min(lowest_source[b], static_cast<int32_t>(a));
+          highest_source[b] = std::max(highest_source[b], static_cast<int32_t>(a));
+        }
     }
     // Gamma_i = -a_i/g with a_i the mean dv_y of the block's particles over the interval.
     const double dt = s.time - last_time_;
@@ -233,7 +245,11 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
     }
   }
 
-  // Continue the open cracks whose two blocks both have a descendant pair here; open new ones.
+  // An interface continues an open crack when its blocks' main sources are the crack's two
+  // blocks, or when the highest source of the block below it and the lowest source of the block
+  // above it are: the crack's faces are still apart after the blocks on either side of it merged.
+  // (With main sources alone, two blocks above a crack that merged into one drawn mostly from
+  // the upper of them closed the crack and opened a new one at the same height.)
   std::vector<bool> continued(open_.size(), false);
   std::vector<OpenCrack> still_open;
   const double bottom = pile_bottom(blocks);
@@ -243,13 +259,12 @@ void BlocksAndCracks::on_sample(const Snapshot& s, const SnapshotContext& c) {
     const CrackInterface face = crack_interface(s, c.radius, blocks[b], blocks[b + 1], spec_);
     const double width = face.width;
     size_t match = open_.size();
-    if (ancestor[b] >= 0 && ancestor[b + 1] >= 0 && ancestor[b] != ancestor[b + 1]) {
-      for (size_t o = 0; o < open_.size(); ++o)
-        if (!continued[o] && open_[o].lower == ancestor[b] && open_[o].upper == ancestor[b + 1]) {
-          match = o;
-          break;
-        }
-    }
+    const auto continues = [&](const OpenCrack& o) {  // o's blocks: two, both >= 0
+      return (o.lower == main_source[b] && o.upper == main_source[b + 1]) ||
+             (o.lower == highest_source[b] && o.upper == lowest_source[b + 1]);
+    };
+    for (size_t o = 0; o < open_.size() && match == open_.size(); ++o)
+      if (!continued[o] && continues(open_[o])) match = o;
     size_t index;
     if (match < open_.size()) {
       continued[match] = true;

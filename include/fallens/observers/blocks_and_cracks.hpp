@@ -25,11 +25,14 @@
 // pairs and its height the mean height of their midpoints, above the pile bottom (the lowest
 // block bottom). An inclined or V-shaped crack thus gets the mean height of its whole trace.
 //
-// Cracks over time. A block's ancestor is the block of the previous analysis that held most of
-// its particles. An interface continues a crack seen at the previous analysis when its lower and
-// upper blocks descend from that crack's lower and upper blocks (particle identity, not a height
-// window). A crack closes (t_close) at the first analysis where no interface continues it: its
-// blocks merged, or one of them stopped being a block.
+// Cracks over time. A block's sources are the blocks of the previous analysis that gave it
+// most of its particles (its main source) or at least a row's worth (a block's least size). An
+// interface continues a crack seen at the previous analysis when the main sources of its lower
+// and upper blocks are that crack's lower and upper blocks, or when the highest source of its
+// lower block and the lowest source of its upper block are (particle identity, not a height
+// window): a crack survives its blocks splitting, merging with others on either side of it, and
+// a few disks hopping across. A crack closes (t_close) at the first analysis where no interface
+// continues it: its blocks merged, or one of them stopped being a block.
 //
 // Mass below. The continuum model splits a compact pile into sub-piles of heights h_d and
 // h0 - h_d (paper III B), so its h_d / h0 counts material: a crack's mass_below is the fraction of
