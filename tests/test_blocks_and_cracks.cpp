@@ -444,8 +444,9 @@ TEST(BlocksAndCracks, ASplitAboveACrackKeepsItAndOpensANewOne) {
   EXPECT_EQ(cracks[1].mass_below, 143.0 / 285.0);
 }
 
-// Three disks of the upper block's lowest row drop back onto the lower block: fewer than a
-// block's least size (a row), so the lower block's source is still the lower block alone.
+// As in AMergeAboveACrackDoesNotCloseIt, and three disks of the middle block's lowest row drop
+// back onto the lower block: fewer than a block's least size (a row), so they do not make the
+// middle block a source of the lower one, and the crack between them goes on.
 TEST(BlocksAndCracks, AFewDisksHoppingAcrossDoNotCloseACrack) {
   const CutRows r;
   const double d = r.p.scene.particles.diameter;
@@ -456,6 +457,22 @@ TEST(BlocksAndCracks, AFewDisksHoppingAcrossDoNotCloseACrack) {
       second.y[i] = r.lattice.y[i];
       ++dropped;
     }
+  const std::vector<Crack> cracks = r.cracks(r.at(0.0, {{10, 3 * d}, {15, 3 * d}}), second);
+  ASSERT_EQ(cracks.size(), 2u);
+  EXPECT_LT(cracks[0].t_close, 0.0);
+  EXPECT_EQ(cracks[0].width.size(), 2u);
+  EXPECT_DOUBLE_EQ(cracks[1].t_close, 0.001);
+}
+
+// The upper block's whole lowest row drops back onto the lower block: the gap moves up a row and
+// the crack goes on (its blocks' main sources are still the crack's blocks, though the lower
+// block now has the upper one as a source too).
+TEST(BlocksAndCracks, ARowDroppingAcrossMovesTheCrackWithoutClosingIt) {
+  const CutRows r;
+  const double d = r.p.scene.particles.diameter;
+  Snapshot second = r.at(0.001, {{10, 3 * d}});
+  for (size_t i = 0; i < second.y.size(); ++i)
+    if (r.row(i) == 10) second.y[i] = r.lattice.y[i];
   const std::vector<Crack> cracks = r.cracks(r.at(0.0, {{10, 3 * d}}), second);
   ASSERT_EQ(cracks.size(), 1u);
   EXPECT_LT(cracks[0].t_close, 0.0);

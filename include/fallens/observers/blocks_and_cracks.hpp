@@ -31,7 +31,7 @@
 // and upper blocks are that crack's lower and upper blocks, or when the highest source of its
 // lower block and the lowest source of its upper block are (particle identity, not a height
 // window): a crack survives its blocks splitting, merging with others on either side of it, and
-// a few disks hopping across. A crack closes (t_close) at the first analysis where no interface
+// a few disks or a row crossing it. A crack closes (t_close) at the first analysis where no interface
 // continues it: its blocks merged, or one of them stopped being a block.
 //
 // Mass below. The continuum model splits a compact pile into sub-piles of heights h_d and
