@@ -158,6 +158,10 @@ void collect(const Engine& engine, const Measurements& m, const Scene& scene, Ru
   const double t_run_end = std::min(r.end_time, scene.protocol.t_end);
   {
     // The stress resets on the time scale of the fall, sqrt(d/g), whatever the initial speeds.
+    // A closed crack lasted t_close - t_open: both are the first analysis after the event (its
+    // opening, its closing), so the sampling delays cancel on average. A crack still open at
+    // the end has lasted at least to the end; what comes after is not known, so it counts only
+    // if that much is long enough.
     const double t_unit = scene.gravity > 0.0 ? std::sqrt(scene.particles.diameter / scene.gravity)
                                               : scene.time_unit();
     for (Crack& crack : r.cracks)
