@@ -735,6 +735,35 @@ class Master {
 
 int exit_code_for_signal(int signal) { return signal == SIGINT ? kExitInterrupted : kExitTerminated; }
 
+int agree_on_plan(const std::string& error, const EnsemblePlan* plan, const std::string& path, MPI_Comm comm) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  const int failed = error.empty() ? 0 : 1;
+  int any_failed = 0, rank0_failed = failed;
+  MPI_Allreduce(&failed, &any_failed, 1, MPI_INT, MPI_MAX, comm);
+  if (any_failed) {
+    // A reason every rank shares (bad YAML) is said once, by rank 0; a rank's own, by it.
+    MPI_Bcast(&rank0_failed, 1, MPI_INT, 0, comm);
+    if (failed && rank == 0) std::fprintf(stderr, "fallens: %s\n", error.c_str());
+    if (failed && rank != 0 && !rank0_failed) std::fprintf(stderr, "fallens: rank %d: %s; stopping the job\n", rank, error.c_str());
+    return kExitUsage;
+  }
+  std::string mine = plan_fingerprint(*plan), rank0 = mine;
+  auto length = static_cast<unsigned long long>(rank0.size());
+  MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
+  rank0.resize(static_cast<size_t>(length));
+  MPI_Bcast(rank0.data(), static_cast<int>(length), MPI_CHAR, 0, comm);
+  const int differs = mine != rank0 ? 1 : 0;
+  int any_differs = 0;
+  MPI_Allreduce(&differs, &any_differs, 1, MPI_INT, MPI_MAX, comm);
+  if (differs)
+    std::fprintf(stderr,
+                 "fallens: rank %d read another ensemble from '%s' than rank 0 (the file changed as the job "
+                 "started, or the ranks see different files); stopping the job\n",
+                 rank, path.c_str());
+  return any_differs ? kExitUsage : kExitOk;
+}
+
 int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_Comm comm) {
   int rank = 0;
   MPI_Comm_rank(comm, &rank);

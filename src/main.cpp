@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -302,7 +303,8 @@ int cmd_ensemble(int argc, char** argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  int code = kExitOk;
+  std::optional<EnsemblePlan> plan;
+  std::string error;
   try {
     require_named_output(output_option, output);
     if (!shard.empty()) {
@@ -313,17 +315,24 @@ int cmd_ensemble(int argc, char** argv) {
       if (opt.shards < 1 || opt.shard >= opt.shards)
         throw std::invalid_argument("--shard: need 0 <= I < N, got '" + shard + "'");
     }
-    const EnsemblePlan plan = load_ensemble_file(path);
-    opt.output = !output.empty() ? output : !plan.output.empty() ? plan.output : default_output(path);
+    plan = load_ensemble_file(path);
+    opt.output = !output.empty() ? output : !plan->output.empty() ? plan->output : default_output(path);
     if (same_file(opt.output, path))
       throw std::invalid_argument("output " + opt.output + " is the input file: choose another with -o");
-    if (same_file(opt.output, plan.scene_file))
+    if (same_file(opt.output, plan->scene_file))
       throw std::invalid_argument("output " + opt.output + " is the ensemble's scene file: choose another with -o");
     opt.progress_tty = isatty(STDERR_FILENO);
-    code = run_ensemble(plan, opt, MPI_COMM_WORLD);
-  } catch (const std::exception& e) {  // bad input: every rank knows, rank 0 says it
-    if (rank == 0) std::cerr << "fallens: " << e.what() << "\n";
-    code = kExitUsage;
+  } catch (const std::exception& e) {  // bad input
+    error = e.what();
+  }
+  int code = agree_on_plan(error, error.empty() ? &*plan : nullptr, path, MPI_COMM_WORLD);
+  if (code == kExitOk) {
+    try {
+      code = run_ensemble(*plan, opt, MPI_COMM_WORLD);
+    } catch (const std::exception& e) {  // bad input found while starting: every rank knows, rank 0 says it
+      if (rank == 0) std::cerr << "fallens: " << e.what() << "\n";
+      code = kExitUsage;
+    }
   }
   MPI_Finalize();
   return code;

@@ -31,6 +31,13 @@ struct EnsembleOptions {
   bool progress_tty = false;  // a live progress line instead of one log line per run
 };
 
+// Every rank reads the ensemble file itself, so before any run the ranks agree: if one could not
+// read or expand it (`error`, its reason; "" if it has `plan`) or read another plan than rank 0
+// (a file edited as the job started, node-local copies that differ), every rank returns
+// kExitUsage and the ranks concerned say why. Without it rank 0 waited forever for a rank that
+// had gone, or mixed another plan's runs into its file. Returns kExitOk on every rank otherwise.
+int agree_on_plan(const std::string& error, const EnsemblePlan* plan, const std::string& path, MPI_Comm comm);
+
 // Runs the plan (or its shard) on all ranks of `comm`; returns the process exit code on every rank.
 int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_Comm comm);
 

@@ -9,7 +9,8 @@
 #   4. SIGTERM: work stops, what arrived is written (complete = 0), exit 143, resumable;
 #      target_standard_error keeps the same runs for -n 1, -n 4 and two merged shards, and
 #      /summary's cpu_seconds counts the runs it left out;
-#   5. an unwritable output is an error (exit 2) before any run starts;
+#   5. an unwritable output is an error (exit 2) before any run starts, and so is a rank that
+#      cannot read the ensemble file or reads another plan than rank 0;
 #   6. `fallens plan` ends with `total: N runs`; a bad ensemble exits 2 naming file and key;
 #   7. `fallens summary FILE` prints the table the ensemble printed, read back from the file,
 #      says when a file is incomplete, and names a missing file.
@@ -231,6 +232,29 @@ set -e
 [ "${out%%$'\n'*}" = "fallens: cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" ] \
   || fail "unwritable output message: $out"
 [[ "$out" != *"[fallens] run"* ]] || fail "a run started before the output check"
+
+echo "== 5b. the ranks agree on the plan before any run"
+# A rank that cannot read the file (node-local storage) stops the job with its reason; it once
+# left rank 0 waiting for it forever. `timeout` turns such a hang into a failure.
+set +e
+out=$(timeout 120 mpirun -n 1 "$FALLENS" "$TINY" -o agree.h5 : -n 1 "$FALLENS" missing.yaml -o agree.h5 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a rank without the file: expected exit 2, got $code: $out"
+[[ "$out" == *"fallens: rank 1: missing.yaml: cannot open ensemble file 'missing.yaml': No such file or directory; stopping the job"* ]] \
+  || fail "a rank without the file: $out"
+# A rank that reads another plan (the file edited as the job started) is not mixed in.
+sed 's/eps: 0.99,/eps: 0.5,/' "$TINY" > other.yaml
+cmp -s "$TINY" other.yaml && fail "could not edit the tiny ensemble's eps"
+set +e
+out=$(timeout 120 mpirun -n 1 "$FALLENS" "$TINY" -o agree.h5 : -n 1 "$FALLENS" other.yaml -o agree.h5 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a rank with another plan: expected exit 2, got $code: $out"
+[[ "$out" == *"fallens: rank 1 read another ensemble from 'other.yaml' than rank 0 (the file changed as the job started, or the ranks see different files); stopping the job"* ]] \
+  || fail "a rank with another plan: $out"
+[[ "$out" != *"[fallens] run"* ]] || fail "a run started before the ranks agreed"
+[ ! -e agree.h5 ] && [ ! -e agree.h5.d ] || fail "an output was written although the ranks disagreed"
 
 echo "== 6. plan and bad input"
 plan=$("$FALLENS" plan "$TINY")
