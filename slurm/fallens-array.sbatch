@@ -83,4 +83,11 @@ while [ "$signalled" = 1 ]; do   # a trap cut wait short: wait for fallens' own 
   signalled=0; rc=0; wait "$pid" || rc=$?
 done
 echo "fallens exited with $rc at $(date -Is)"
+# 3: the shard is complete and holds its failed runs, which would fail again if resubmitted (a
+# run depends on its scene and seed alone). The task succeeds, so that the merge job, which
+# waits for every task to succeed (afterok), starts; the merge itself exits 3 and counts them.
+if [ "$rc" = 3 ]; then
+  echo "the shard is complete with failed runs (see /runs/*/status): exit 0, so that the merge starts"
+  rc=0
+fi
 exit "$rc"

@@ -6,6 +6,7 @@
 # 1. starts munged + slurmctld + slurmd (tests/slurm/slurm_cluster.sh), state in a temp dir;
 # 2. submits slurm/fallens.sbatch with -n 2 and, via `slurm/submit --array 2`, a 2-task
 #    array + its merge job; requires COMPLETED 0:0 for every job and task;
+#    an array whose shards hold failed runs must complete, and its merge must exit 3;
 # 3. resubmits the finished single job: with --resume it must succeed, say "already complete"
 #    in its log and leave the file's sha256 unchanged;
 # 4. runs `mpirun -n 2 fallens ENSEMBLE -o plain.h5` outside Slurm;
@@ -102,6 +103,26 @@ else
   fail "not every job COMPLETED 0:0"
 fi
 echo "jobs done after $((SECONDS - start)) s"
+
+# An array whose shards hold failed runs: the tasks succeed, so the merge starts, and the merge
+# exits 3 with every run in its file (a task's exit 3 once left the merge waiting for ever).
+sed -n '/^scene/,/^seeds/p' "$ensemble" | sed '/^seeds/d' > "$W/failing.yaml"
+printf 'seeds: [1, 2]\nsweep:\n  - key: stability.max_events\n    values: [0, 50]\n' >> "$W/failing.yaml"
+out=$("$repo/slurm/submit" --array 2 "$W/failing.yaml" "$W/array/failing.h5" -n 2); echo "$out"
+farray=$(job_id array <<<"$out") || exit 1
+fmerge=$(job_id merge <<<"$out") || exit 1
+if slurm_cluster_wait "$farray"; then
+  pass "array $farray with failed runs: every task COMPLETED 0:0"
+else
+  fail "array $farray with failed runs: not every task COMPLETED 0:0"
+fi
+slurm_cluster_wait "$fmerge" >/dev/null || true
+merge_state=$(scontrol -o show job "$fmerge" | grep -o 'JobState=[A-Z]* .*ExitCode=[0-9:]*' | sed 's/JobState=\([A-Z]*\) .*ExitCode=/\1 /')
+if [ "$merge_state" = "FAILED 3:0" ] && "$py" -c "import h5py,sys; f=h5py.File(sys.argv[1],'r'); sys.exit(0 if (len(f['runs']), f.attrs['failed_runs']) == (4, 2) else 1)" "$W/array/failing.h5"; then
+  pass "merge $fmerge of the shards with failed runs: exit 3, 4 runs of which 2 failed"
+else
+  fail "merge $fmerge of the shards with failed runs: '$merge_state', expected 'FAILED 3:0' and 4 runs, 2 failed"
+fi
 
 sum_before=$(sha256sum <"$W/single/out.h5")
 out=$("$repo/slurm/submit" "$ensemble" "$W/single/out.h5" -n 2); echo "$out"
