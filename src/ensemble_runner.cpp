@@ -701,7 +701,16 @@ class Master {
     const bool complete = all_done && static_cast<int64_t>(sources.size()) + skipped_ + left_out ==
                                           static_cast<int64_t>(wanted.size());
     const int64_t failed = assemble(opt_.output, info, sources, left_out_cpu, complete);
-    if (complete) fs::remove_all(dir_);
+    if (complete) {
+      // The checkpoints go only once the file holding their runs is on the disk: a crash soon
+      // after (a node losing power) must not keep the removals and lose the file's data.
+      try {
+        h5::make_durable(opt_.output);
+        fs::remove_all(dir_);
+      } catch (const h5::Error& e) {
+        std::fprintf(stderr, "[fallens] kept the checkpoints in '%s': %s\n", dir_.string().c_str(), e.what());
+      }
+    }
     std::cout << "fallens: wrote " << opt_.output << " (" << sources.size() << " of " << wanted.size()
               << " runs" << (complete ? "" : ", incomplete") << ")\n";
     return failed;

@@ -605,6 +605,21 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+void make_durable(const std::string& path) {
+  const auto flush = [&](const std::string& what, int flags) {
+    const int fd = ::open(what.c_str(), flags | O_CLOEXEC);
+    if (fd < 0 || ::fsync(fd) != 0) {
+      const int err = errno;
+      if (fd >= 0) ::close(fd);
+      throw Error("cannot flush '" + path + "' to the disk: " + (what == path ? "" : "its directory: ") +
+                  std::generic_category().message(err));
+    }
+    ::close(fd);
+  };
+  flush(path, O_RDONLY);
+  flush(directory_of(path), O_RDONLY | O_DIRECTORY);
+}
+
 // ---------------------------------------------------------------------------------- checks
 
 void require_writable(const std::string& path) {

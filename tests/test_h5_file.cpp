@@ -242,6 +242,18 @@ TEST_F(H5File, AtomicFileCommitReplacesExistingFile) {
   EXPECT_TRUE(f.root().has("new"));
 }
 
+// What an ensemble calls before removing its checkpoints: it returns for a written file and
+// names the file and the reason when there is none to flush.
+TEST_F(H5File, MakeDurableFlushesAFileAndNamesAMissingOne) {
+  {
+    AtomicFile out(at("done.h5"));
+    out.commit();
+  }
+  EXPECT_EQ(error_of([&] { fallens::h5::make_durable(at("done.h5")); }), "(no h5::Error thrown)");
+  EXPECT_EQ(error_of([&] { fallens::h5::make_durable(at("gone.h5")); }),
+            "cannot flush '" + at("gone.h5") + "' to the disk: No such file or directory");
+}
+
 TEST_F(H5File, RequireWritableNonexistentDirectory) {
   const std::string p = at("nope/out.h5");
   EXPECT_EQ(error_of([&] { fallens::h5::require_writable(p); }),

@@ -167,6 +167,11 @@ void require_writable(const std::string& path);
 // the room first.
 void require_free_space(const std::string& path, uintmax_t bytes);
 
+// Flushes the file at path, and the directory entry naming it, to the disk (fsync of both), so
+// that what is removed after it cannot outlive it in a crash or power loss. Throws
+// Error("cannot flush '<path>' to the disk: <reason>").
+void make_durable(const std::string& path);
+
 // True if path ends with a seal (file_seal.hpp) that its bytes no longer match: damaged since
 // fallens wrote it. File::open_read refuses such a file. Never throws.
 bool seal_is_broken(const std::string& path);
