@@ -77,7 +77,7 @@ std::vector<unsigned char> image_of(const PlannedRun& run, const RunResult& resu
   write_run(g, result, run.scene_yaml);
   g.set_attr("index", run.index);
   g.set_attr("point", run.point);
-  g.set_attr("seed", static_cast<int64_t>(run.seed));
+  g.set_attr_unsigned("seed", run.seed);  // seeds go up to 2^64 - 1
   g.set_attr("label", run.label);
   return mem.image();
 }

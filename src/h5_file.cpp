@@ -401,6 +401,10 @@ void Group::set_attr(const std::string& name, int64_t value) {
   put_attr(*this, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
 }
 
+void Group::set_attr_unsigned(const std::string& name, uint64_t value) {
+  put_attr(*this, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &value);
+}
+
 void Group::set_attr(const std::string& name, const std::string& value) {
   if (value.find('\0') != std::string::npos)
     fail_attr(*this, "write", name, "string contains a NUL byte");

@@ -72,6 +72,8 @@ class Group {  // also the root group of a file
     set_attr(name, static_cast<int64_t>(value));
   }
   void set_attr(const std::string& name, bool) = delete;  // say 0/1 (or a string) explicitly
+  // A uint64 attribute, for values that may exceed int64 (a run's seed).
+  void set_attr_unsigned(const std::string& name, uint64_t value);
   bool has_attr(const std::string& name) const;
   double attr_double(const std::string& name) const;
   // NaN if the attribute is absent: a figure added after earlier files were written is unknown

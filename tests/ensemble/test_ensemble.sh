@@ -65,6 +65,16 @@ compare n1.h5 n4.h5 "$N_TINY"
 h5dump -H n2.h5 >/dev/null || fail "h5dump cannot read n2.h5"
 [ ! -e n2.h5.d ] || fail "checkpoint directory left behind after a complete run"
 
+# Seeds beyond int64 keep their value in /runs/*/seed (a uint64; it once wrapped to negative).
+sed -n '/^scene/,$p' "$TINY" | sed '/^seeds/,$d' > bigseeds.yaml
+printf 'seeds: [9223372036854775808, 18446744073709551615]\n' >> bigseeds.yaml
+mpirun -n 2 "$FALLENS" bigseeds.yaml -o bigseeds.h5 >/dev/null 2>bigseeds.log || fail "big seeds exit $?: $(cat bigseeds.log)"
+"$PY" -c "
+import h5py, sys
+f = h5py.File('bigseeds.h5', 'r')
+seeds = sorted(int(f['runs'][k].attrs['seed']) for k in f['runs'])
+sys.exit(0 if seeds == [2**63, 2**64 - 1] else 'seeds read back: %s' % seeds)" || fail "big seeds not kept"
+
 echo "== 2. SIGKILL, then --resume"
 # A longer ensemble: the tiny one with more seeds, more particles and a longer fall, so a kill
 # lands mid-way (about 1.5 s here; with 400 particles it took 0.3 s and the job could end
