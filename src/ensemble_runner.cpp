@@ -508,6 +508,9 @@ class Master {
 
   void prepare_checkpoints(const PlanInfo& info) {
     const fs::path stamp = dir_ / "fingerprint";
+    // The shard too: a shard finishing removes the directory, which must not hold another's runs.
+    const std::string shard = "shard " + std::to_string(opt_.shard) + "/" + std::to_string(opt_.shards);
+    const std::string want = info.fingerprint + " " + shard;
     if (fs::exists(dir_) && !fs::is_directory(dir_))
       throw std::runtime_error("'" + dir_.string() +
                                "' is not a directory, but fallens keeps the runs of an unfinished ensemble "
@@ -523,15 +526,20 @@ class Master {
       std::ifstream in(stamp);
       std::string have;
       std::getline(in, have);
-      if (have != info.fingerprint)
+      if (have != want) {
+        const size_t space = have.find(' ');
+        if (space != std::string::npos && have.substr(0, space) == info.fingerprint)
+          throw std::runtime_error("'" + dir_.string() + "' holds the checkpoints of " + have.substr(space + 1) +
+                                   " of this ensemble, not of " + shard + ": give each shard its own output");
         throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of a different ensemble; remove it or choose another output");
+      }
       return;
     }
     fs::create_directories(dir_);
     // Whole or not at all, and without it no directory: a stamp cut short by a full disk would
     // make the directory read as another ensemble's on --resume.
     try {
-      write_whole(stamp, {info.fingerprint + "\n"}, "");
+      write_whole(stamp, {want + "\n"}, "");
     } catch (...) {
       fs::remove_all(dir_);
       throw;

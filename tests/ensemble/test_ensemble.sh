@@ -121,6 +121,29 @@ resume_refused "$TINY" killed.h5 \
   "fallens: killed.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" \
   "--resume onto another ensemble's file"
 
+# A shard's checkpoints are its own: another shard given the same output refuses them, and
+# does not remove them when it finishes (it once did).
+setsid mpirun -n 2 "$FALLENS" longer.yaml -o shardk.h5 --shard 0/2 >/dev/null 2>shardk.log &
+PID=$!
+for _ in $(seq 600); do
+  n=$(find shardk.h5.d -name "run-*.h5" 2>/dev/null | wc -l || true)
+  [ "$n" -ge 1 ] && break
+  sleep 0.05
+done
+kill -KILL -- -"$PID" 2>/dev/null || true
+wait "$PID" 2>/dev/null || true
+pkill -KILL -f "longer.yaml -o shardk.h5" 2>/dev/null || true
+for _ in $(seq 200); do pgrep -f "longer.yaml -o shardk.h5" >/dev/null || break; sleep 0.05; done
+[ -n "$(find shardk.h5.d -name 'run-*.h5')" ] || fail "no checkpoint of shard 0/2 before the kill"
+set +e
+out=$(mpirun -n 2 "$FALLENS" longer.yaml -o shardk.h5 --shard 1/2 --resume 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "another shard's checkpoints: exit $code, expected 2: $out"
+[ "${out%%$'\n'*}" = "fallens: 'shardk.h5.d' holds the checkpoints of shard 0/2 of this ensemble, not of shard 1/2: give each shard its own output" ] \
+  || fail "another shard's checkpoints: $out"
+[ -n "$(find shardk.h5.d -name 'run-*.h5')" ] || fail "shard 1/2 removed shard 0/2's checkpoints"
+
 echo "== 3. a failing run is recorded, the rest finish"
 cat > failing.yaml <<YAML
 $(sed -n '/^scene/,$p' "$TINY" | sed '/^seeds/,$d')
