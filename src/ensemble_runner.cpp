@@ -169,7 +169,14 @@ std::set<int64_t> existing_checkpoints(const fs::path& dir, const std::vector<in
       (void)h5::File::open_read(p.string());
       found.insert(index);
     } catch (const h5::Error& e) {
-      // A damaged seal, or no HDF5 file. Removed, so that the run counts as not done everywhere
+      // A checkpoint is written whole and sealed, then renamed: one whose seal is intact, or
+      // that cannot even be read, failed to open for a passing reason (too many open files, an
+      // I/O error) and holds a finished run, so the job stops and keeps it.
+      const SealState seal = check_seal(p.string());
+      if (seal == SealState::intact || seal == SealState::unreadable)
+        throw std::runtime_error("cannot read checkpoint '" + p.string() + "' (" + e.what() +
+                                 "); it is kept: resume again once it reads");
+      // A damaged seal, or none. Removed, so that the run counts as not done everywhere
       // (assembling, the target's bookkeeping): run again, or left out by the target.
       std::fprintf(stderr, "[fallens] removed a checkpoint that cannot be used; its run is not done: %s\n", e.what());
       std::error_code ignored;  // one that cannot be removed is replaced when its run is stored
@@ -431,6 +438,7 @@ class Master {
       // Stop handing out work, keep what has arrived; runs in flight are abandoned (resume redoes them).
       local.detach();
       const int sig = g_signal.load();
+      drain_local();  // rank 0's own runs that finished since the loop last looked
       write_arrived_runs();
       finish(info, wanted, false);
       std::cerr << "\nfallens: stopped by signal " << sig << "; " << finished_runs() << " of " << total_

@@ -143,6 +143,25 @@ set -e
 [ "${out%%$'\n'*}" = "fallens: 'shardk.h5.d' holds the checkpoints of shard 0/2 of this ensemble, not of shard 1/2: give each shard its own output" ] \
   || fail "another shard's checkpoints: $out"
 [ -n "$(find shardk.h5.d -name 'run-*.h5')" ] || fail "shard 1/2 removed shard 0/2's checkpoints"
+# A checkpoint that cannot be read at all (here a directory in its place; on a cluster an I/O
+# error, too many open files) is kept and stops the resume, where a damaged one is removed and
+# run again; once it reads, the resume goes on.
+ckpt=$(find shardk.h5.d -name 'run-*.h5' | sort | head -n 1)
+mv "$ckpt" kept-checkpoint.h5
+mkdir "$ckpt"
+set +e
+out=$(mpirun -n 2 "$FALLENS" longer.yaml -o shardk.h5 --shard 0/2 --resume 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "an unreadable checkpoint: exit $code, expected 2: $out"
+[[ "$out" == *"fallens: cannot read checkpoint '$ckpt' ("*"); it is kept: resume again once it reads"* ]] \
+  || fail "an unreadable checkpoint: $out"
+[ -d "$ckpt" ] || fail "the unreadable checkpoint was removed"
+rmdir "$ckpt"
+mv kept-checkpoint.h5 "$ckpt"
+mpirun -n 2 "$FALLENS" longer.yaml -o shardk.h5 --shard 0/2 --resume >shardk-again.out 2>&1 \
+  || fail "resume of shard 0/2 once its checkpoint reads: $(cat shardk-again.out)"
+[ ! -e shardk.h5.d ] || fail "shard 0/2's checkpoints left behind after it completed"
 
 echo "== 3. a failing run is recorded, the rest finish"
 cat > failing.yaml <<YAML
