@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -559,7 +560,7 @@ class Master {
     std::lock_guard lock(queue_mutex_);
     if (pending_.empty() || g_signal.load() != 0) return kStop;
     const int64_t i = pending_.front();
-    pending_.erase(pending_.begin());
+    pending_.pop_front();
     ++in_flight_;
     return i;
   }
@@ -738,7 +739,7 @@ class Master {
   fs::path dir_;
   int ranks_ = 1;
   std::mutex queue_mutex_;
-  std::vector<int64_t> pending_;
+  std::deque<int64_t> pending_;  // taken from the front: O(1) a run for plans of 10^6 runs
   std::vector<RunImage> local_results_;
   std::string local_error_;  // why rank 0's worker thread stopped, if it did
   int64_t in_flight_ = 0, total_ = 0, finished_ = 0, failed_ = 0, resumed_ = 0;
