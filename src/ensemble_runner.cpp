@@ -387,7 +387,6 @@ class Master {
   }
 
   int run() {
-    h5::require_writable(opt_.output);  // before any run starts
     const std::vector<int64_t> wanted = shard_indices(static_cast<int64_t>(plan_.runs.size()), opt_.shard, opt_.shards);
     const PlanInfo info = plan_info(plan_, opt_);
     if (const std::optional<HeldRuns> held = opt_.resume ? runs_if_complete(info) : std::nullopt) {
@@ -398,6 +397,9 @@ class Master {
       // the exit says so, as the job that wrote the file did.
       return held->failed > 0 ? kExitRunsFailed : kExitOk;
     }
+    // Checked after the above, which only reads a complete output (it may lie in a read-only
+    // archive), and before any run starts.
+    h5::require_writable(opt_.output);
     prepare_checkpoints(info);
     const std::set<int64_t> done = opt_.resume ? existing_checkpoints(dir_, wanted) : std::set<int64_t>{};
     for (int64_t i : wanted) {

@@ -285,6 +285,23 @@ set -e
   || fail "unwritable output message: $out"
 [[ "$out" != *"[fallens] run"* ]] || fail "a run started before the output check"
 
+# A complete output in a read-only place (chattr +i: root writes through file modes) is only
+# read by --resume, which says it is complete and exits 0 (it once refused it as unwritable).
+mkdir archive
+cp n1.h5 archive/n1.h5
+if chattr +i archive/n1.h5 archive 2>/dev/null; then
+  set +e
+  out=$(mpirun -n 2 "$FALLENS" "$TINY" -o archive/n1.h5 --resume 2>&1)
+  code=$?
+  set -e
+  chattr -i archive archive/n1.h5
+  [ "$code" -eq 0 ] || fail "--resume of a complete read-only output: exit $code: $out"
+  [[ "$out" == *"fallens: archive/n1.h5 is already complete ($N_TINY of $N_TINY planned runs)"* ]] \
+    || fail "--resume of a complete read-only output: $out"
+else
+  echo "  (skipped: chattr +i is not supported here)"
+fi
+
 echo "== 5b. the ranks agree on the plan before any run"
 # A rank that cannot read the file (node-local storage) stops the job with its reason; it once
 # left rank 0 waiting for it forever. `timeout` turns such a hang into a failure.
