@@ -51,6 +51,24 @@ resume_refused() {
   grep -qxF "$3" refused.out || fail "$4: $(cat refused.out)"
   [ "$(sha256sum "$2")" = "$before" ] || fail "$4 changed it"
 }
+# kill_after_checkpoints OUTPUT N [ARGS...]: runs `mpirun -n 2 fallens longer.yaml -o OUTPUT
+# ARGS` (log in OUTPUT.log), SIGKILLs the whole job once OUTPUT.d holds N checkpoints (or after
+# 30 s), and waits until none of its processes is left
+kill_after_checkpoints() {
+  local out=$1 want=$2 pid n
+  shift 2
+  setsid mpirun -n 2 "$FALLENS" longer.yaml -o "$out" "$@" >/dev/null 2>"$out.log" &
+  pid=$!
+  for _ in $(seq 600); do
+    n=$(find "$out.d" -name "run-*.h5" 2>/dev/null | wc -l || true)
+    [ "$n" -ge "$want" ] && break
+    sleep 0.05
+  done
+  kill -KILL -- -"$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
+  pkill -KILL -f "longer.yaml -o $out" 2>/dev/null || true
+  for _ in $(seq 200); do pgrep -f "longer.yaml -o $out" >/dev/null || break; sleep 0.05; done
+}
 # the number of runs `fallens plan` gives for an ensemble ("total: N runs")
 plan_runs() { "$FALLENS" plan "$1" | tail -1 | sed -n 's/^total: \([0-9]\+\) runs$/\1/p'; }
 N_TINY=$(plan_runs "$TINY")
@@ -83,17 +101,7 @@ sed -e 's/^\(\s*count:\s*\)[0-9]\+/\1 24/' -e 's/t_end: 0.01}/t_end: 0.1}/' -e '
 grep -q "count: *24" longer.yaml || fail "could not lengthen the tiny ensemble (needs seeds: {count: N})"
 grep -q "t_end: 0.1}" longer.yaml || fail "could not lengthen the tiny ensemble's fall"
 [ "$(plan_runs longer.yaml)" = 24 ] || fail "longer.yaml does not plan 24 runs"
-setsid mpirun -n 2 "$FALLENS" longer.yaml -o killed.h5 >/dev/null 2>killed.log &
-PID=$!
-for _ in $(seq 600); do
-  n=$(find killed.h5.d -name "run-*.h5" 2>/dev/null | wc -l || true)
-  [ "$n" -ge 3 ] && break
-  sleep 0.05
-done
-kill -KILL -- -"$PID" 2>/dev/null || true
-wait "$PID" 2>/dev/null || true
-pkill -KILL -f "longer.yaml -o killed.h5" 2>/dev/null || true
-for _ in $(seq 200); do pgrep -f "longer.yaml -o killed.h5" >/dev/null || break; sleep 0.05; done
+kill_after_checkpoints killed.h5 3
 done_before=$(find killed.h5.d -name "run-*.h5" | wc -l)
 [ "$done_before" -ge 3 ] || fail "no checkpoints before the kill"
 [ ! -e killed.h5 ] || fail "a killed job left a file under the final name"
@@ -123,17 +131,7 @@ resume_refused "$TINY" killed.h5 \
 
 # A shard's checkpoints are its own: another shard given the same output refuses them, and
 # does not remove them when it finishes (it once did).
-setsid mpirun -n 2 "$FALLENS" longer.yaml -o shardk.h5 --shard 0/2 >/dev/null 2>shardk.log &
-PID=$!
-for _ in $(seq 600); do
-  n=$(find shardk.h5.d -name "run-*.h5" 2>/dev/null | wc -l || true)
-  [ "$n" -ge 1 ] && break
-  sleep 0.05
-done
-kill -KILL -- -"$PID" 2>/dev/null || true
-wait "$PID" 2>/dev/null || true
-pkill -KILL -f "longer.yaml -o shardk.h5" 2>/dev/null || true
-for _ in $(seq 200); do pgrep -f "longer.yaml -o shardk.h5" >/dev/null || break; sleep 0.05; done
+kill_after_checkpoints shardk.h5 1 --shard 0/2
 [ -n "$(find shardk.h5.d -name 'run-*.h5')" ] || fail "no checkpoint of shard 0/2 before the kill"
 set +e
 out=$(mpirun -n 2 "$FALLENS" longer.yaml -o shardk.h5 --shard 1/2 --resume 2>&1)
@@ -323,7 +321,7 @@ set -e
 [[ "$out" == *"fallens: rank 1 read another ensemble from 'other.yaml' than rank 0 (the file changed as the job started, or the ranks see different files); stopping the job"* ]] \
   || fail "a rank with another plan: $out"
 [[ "$out" != *"[fallens] run"* ]] || fail "a run started before the ranks agreed"
-[ ! -e agree.h5 ] && [ ! -e agree.h5.d ] || fail "an output was written although the ranks disagreed"
+if [ -e agree.h5 ] || [ -e agree.h5.d ]; then fail "an output was written although the ranks disagreed"; fi
 
 echo "== 6. plan and bad input"
 plan=$("$FALLENS" plan "$TINY")
