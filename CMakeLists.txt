@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(fallens VERSION 0.5.1 LANGUAGES C CXX)
+project(fallens VERSION 0.5.2 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -18,7 +18,7 @@ if(FALLENS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -35,8 +35,12 @@ endif()
 if(BUILD_TESTING)
   # The command line from outside: bad-input messages and exit codes, a small run, and
   # tools/compare_runs.py on run files.
+  # An MPI that grants no threads, preloaded to see fallens refuse it (Open MPI always grants them).
+  add_library(mpi_thread_single MODULE ${PROJECT_SOURCE_DIR}/tests/cli/mpi_thread_single.c)
+  target_link_libraries(mpi_thread_single PRIVATE MPI::MPI_C)
   add_test(NAME cli_run COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli.sh $<TARGET_FILE:fallens>
-                                ${FALLENS_PYTHON} ${PROJECT_SOURCE_DIR}/tools/compare_runs.py)
+                                ${FALLENS_PYTHON} ${PROJECT_SOURCE_DIR}/tools/compare_runs.py
+                                $<TARGET_FILE:mpi_thread_single>)
   set_tests_properties(cli_run PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 unset(_fallens_root)

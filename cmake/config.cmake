@@ -12,6 +12,8 @@ add_library(fallens::config ALIAS fallens_config)
 target_include_directories(fallens_config PUBLIC
   $<BUILD_INTERFACE:${_fallens_config_root}/include>)
 target_link_libraries(fallens_config PUBLIC fallens_engine PRIVATE yaml-cpp fallens_warnings)
+# The version is part of an ensemble's fingerprint (EnsemblePlan::fingerprint).
+target_compile_definitions(fallens_config PRIVATE FALLENS_VERSION="${PROJECT_VERSION}")
 
 fallens_add_test(test_scene_yaml
   SOURCES ${_fallens_config_root}/tests/test_scene_yaml.cpp
@@ -26,7 +28,8 @@ fallens_add_test(test_fuzz_config
 # The tests load the shipped scenes/, ensembles/ and tests/data/ files from the source tree.
 foreach(_t test_scene_yaml test_ensemble_plan test_fuzz_config)
   if(TARGET ${_t})
-    target_compile_definitions(${_t} PRIVATE FALLENS_SOURCE_DIR="${_fallens_config_root}")
+    target_compile_definitions(${_t} PRIVATE FALLENS_SOURCE_DIR="${_fallens_config_root}"
+                                              FALLENS_VERSION="${PROJECT_VERSION}")
   endif()
 endforeach()
 

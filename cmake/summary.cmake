@@ -10,8 +10,7 @@ add_library(fallens_summary STATIC
 add_library(fallens::summary ALIAS fallens_summary)
 target_include_directories(fallens_summary PUBLIC
   $<BUILD_INTERFACE:${_fallens_summary_root}/include>)
-# Public headers use ExpFit (theory) and h5::Group (h5); summary_io.cpp also calls the HDF5 C
-# API, whose include path comes with fallens_h5.
+# Public headers use ExpFit (theory) and h5::Group (h5), through which all HDF5 access goes.
 target_link_libraries(fallens_summary PUBLIC fallens_theory fallens_h5 PRIVATE fallens_warnings)
 
 fallens_add_test(test_ensemble_summary

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cinttypes>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
@@ -12,6 +14,7 @@
 #include "fallens/config_error.hpp"
 #include "fallens/initial_state.hpp"
 #include "fallens/scene_yaml.hpp"
+#include "fallens/stable_hash.hpp"
 #include "yaml_reader.hpp"
 
 namespace fallens {
@@ -344,6 +347,14 @@ class Expander {
   const Expansion& e_;
 };
 
+std::string fingerprint_of(const EnsemblePlan& plan) {
+  std::string what = std::string(FALLENS_VERSION) + "\n" + plan.yaml_text;
+  for (const PlannedRun& run : plan.runs) what += "\n---\n" + run.scene_yaml;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016" PRIx64, stable_hash64(what));
+  return std::string(hex) + ":" + std::to_string(plan.runs.size());
+}
+
 }  // namespace
 
 EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& source_name,
@@ -503,6 +514,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       plan.runs.push_back(std::move(run));
     }
   }
+  plan.fingerprint = fingerprint_of(plan);
   return plan;
 }
 

@@ -14,7 +14,6 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <initializer_list>
 #include <iostream>
 #include <map>
@@ -151,15 +150,6 @@ void write_checkpoint(const fs::path& dir, const RunImage& image) {
   write_whole(checkpoint_path(dir, image.index), {bytes, image.seal}, "checkpoint ");
 }
 
-// Fingerprint of what an ensemble computes: checkpoints of another plan are never mixed in.
-// What the runs are, not only how the ensemble file reads: every run's scene (so an edited base
-// scene file is another ensemble) and the version (whose physics made the checkpoints).
-std::string plan_fingerprint(const EnsemblePlan& plan) {
-  std::string what = std::string(FALLENS_VERSION) + "\n" + plan.yaml_text;
-  for (const PlannedRun& run : plan.runs) what += "\n---\n" + run.scene_yaml;
-  return std::to_string(std::hash<std::string>{}(what)) + ":" + std::to_string(plan.runs.size());
-}
-
 std::set<int64_t> existing_checkpoints(const fs::path& dir, const std::vector<int64_t>& wanted) {
   std::set<int64_t> found;
   std::lock_guard lock(hdf5_mutex());
@@ -233,7 +223,7 @@ int64_t first_left_out(const std::vector<int64_t>& indices, const std::map<int64
 }
 
 PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
-  PlanInfo info{plan.name, plan.yaml_text, plan_fingerprint(plan),
+  PlanInfo info{plan.name, plan.yaml_text, plan.fingerprint,
                 static_cast<int64_t>(plan.runs.size()), {}, "", "", 0.0};
   info.point_labels.assign(static_cast<size_t>(plan.points), "");
   for (const auto& r : plan.runs) {
@@ -295,10 +285,13 @@ int64_t assemble(const std::string& output, const PlanInfo& info,
   for (const auto& [index, path] : sources) {
     h5::File src = h5::File::open_read(path);
     const std::string name = run_name(index);
-    src.root().open_group("runs").copy_to(name, runs, name);
-    const h5::Group g = runs.open_group(name);
+    const h5::Group source_runs = src.root().open_group("runs");
+    // Read from the source, not the copy: a run that does not read is named in its own file,
+    // not in the output's temporary one.
+    const h5::Group g = source_runs.open_group(name);
     results.push_back(read_run(g));
     records.push_back(RunRecord{index, g.attr_int("point"), nullptr});
+    source_runs.copy_to(name, runs, name);
     failed += results.back().status != "ok";
   }
   for (size_t k = 0; k < records.size(); ++k) records[k].result = &results[k];
@@ -776,7 +769,7 @@ int agree_on_plan(const std::string& error, const EnsemblePlan* plan, const std:
     if (failed && rank != 0 && !rank0_failed) std::fprintf(stderr, "fallens: rank %d: %s; stopping the job\n", rank, error.c_str());
     return kExitUsage;
   }
-  std::string mine = plan_fingerprint(*plan), rank0 = mine;
+  std::string mine = plan->fingerprint, rank0 = mine;
   auto length = static_cast<unsigned long long>(rank0.size());
   MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
   rank0.resize(static_cast<size_t>(length));
@@ -827,8 +820,14 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
   h5::require_writable(output);
   PlanInfo info;
   std::vector<std::pair<int64_t, std::string>> sources;
-  std::set<int64_t> seen;
-  for (const std::string& path : shards) {
+  std::map<int64_t, std::string> shard_of;  // each run's shard, to name both of a duplicate
+  for (size_t k = 0; k < shards.size(); ++k) {
+    const std::string& path = shards[k];
+    for (size_t j = 0; j < k; ++j) {
+      std::error_code ignored;  // a missing file is named when it is opened below
+      if (fs::equivalent(shards[j], path, ignored))
+        throw std::runtime_error("'" + path + "' is given twice (as '" + shards[j] + "' before): name each shard once");
+    }
     std::lock_guard lock(hdf5_mutex());
     h5::File f = h5::File::open_read(path);
     const h5::Group root = f.root();
@@ -860,7 +859,9 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
       if (index < 0 || index >= info.planned_runs || name != run_name(index))
         throw std::runtime_error("'" + path + "': /runs/" + name + " is not a run of its ensemble (runs are " +
                                  run_name(0) + " to " + run_name(std::max<int64_t>(info.planned_runs - 1, 0)) + ")");
-      if (!seen.insert(index).second) throw std::runtime_error("run " + name + " appears in more than one shard ('" + path + "')");
+      if (const auto [at, fresh] = shard_of.emplace(index, path); !fresh)
+        throw std::runtime_error("run " + name + " is in two shards, '" + at->second + "' and '" + path +
+                                 "': merge takes each shard of one ensemble once");
       sources.emplace_back(index, path);
     }
   }

@@ -222,15 +222,23 @@ std::string read_scalar_string(hid_t type, hid_t space, Read read, std::string& 
 }
 
 // Attributes hold small mutable metadata (status, counters), so setting one replaces it.
+// `fail(action)` throws, naming the object.
+template <class Fail>
+void put_attr_on(hid_t object, const std::string& name, hid_t file_type, hid_t mem_type,
+                 const void* value, Fail&& fail) {
+  const htri_t exists = H5Aexists(object, name.c_str());
+  if (exists < 0) fail("write");
+  if (exists > 0 && H5Adelete(object, name.c_str()) < 0) fail("replace");
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose);
+  if (!a || H5Awrite(a.get(), mem_type, value) < 0) fail("write");
+}
+
 void put_attr(const Group& g, const std::string& name, hid_t file_type, hid_t mem_type,
               const void* value) {
-  const htri_t exists = H5Aexists(g.raw_id(), name.c_str());
-  if (exists < 0) fail_attr(g, "write", name);
-  if (exists > 0 && H5Adelete(g.raw_id(), name.c_str()) < 0) fail_attr(g, "replace", name);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle a(H5Acreate2(g.raw_id(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-           H5Aclose);
-  if (!a || H5Awrite(a.get(), mem_type, value) < 0) fail_attr(g, "write", name);
+  put_attr_on(g.raw_id(), name, file_type, mem_type, value,
+              [&](const char* action) { fail_attr(g, action, name); });
 }
 
 Handle open_attr(const Group& g, const std::string& name) {
@@ -411,6 +419,23 @@ void Group::set_attr(const std::string& name, const std::string& value) {
   Handle type = utf8_vlen_string_type();
   const char* p = value.c_str();
   put_attr(*this, name, type.get(), type.get(), &p);
+}
+
+void Group::set_dataset_attr(const std::string& dataset, const std::string& name,
+                             const std::string& value) {
+  const std::string where = object_path(*this, dataset);
+  const auto fail = [&](const std::string& action, const std::string& reason = hdf5_reason()) {
+    raise(action, file_, reason);
+  };
+  if (value.find('\0') != std::string::npos)
+    fail("write attribute '" + name + "' of '" + where + "'", "string contains a NUL byte");
+  Handle d(H5Dopen2(id_, dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d) fail("open dataset '" + where + "'");
+  Handle type = utf8_vlen_string_type();
+  const char* p = value.c_str();
+  put_attr_on(d.get(), name, type.get(), type.get(), &p, [&](const char* action) {
+    fail(std::string(action) + " attribute '" + name + "' of '" + where + "'");
+  });
 }
 
 void Group::attr_out_of_range(const std::string& name) const {

@@ -303,6 +303,17 @@ int cmd_ensemble(int argc, char** argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  // Rank 0 simulates in a thread beside its MPI loop, which MPI_THREAD_SINGLE forbids. The
+  // lowest level any rank got decides for all, so that no rank is left waiting for the others.
+  int lowest = provided;
+  MPI_Allreduce(&provided, &lowest, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (lowest < MPI_THREAD_FUNNELED) {
+    if (rank == 0)
+      std::fprintf(stderr, "fallens: this MPI library gives thread level %d, below MPI_THREAD_FUNNELED (%d), which "
+                   "fallens needs: rank 0 simulates in a thread beside its MPI loop\n", lowest, MPI_THREAD_FUNNELED);
+    MPI_Finalize();
+    return kExitUsage;
+  }
   std::optional<EnsemblePlan> plan;
   std::string error;
   try {

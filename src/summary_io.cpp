@@ -1,14 +1,10 @@
 #include "fallens/summary_io.hpp"
 
-#include <hdf5.h>
-
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <vector>
-
-#include "h5_handle.hpp"
 
 namespace fallens {
 namespace {
@@ -22,29 +18,6 @@ std::string point_group_name(int64_t point) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%04" PRId64, point);
   return buf;
-}
-
-// h5::Group sets attributes on groups only; the table's column names belong on the dataset
-// itself, where h5py users look for them, so this one attribute goes through the C API.
-using Hid = h5::Handle;
-
-void set_dataset_string_attr(const h5::Group& g, const std::string& dataset,
-                             const std::string& name, const std::string& value) {
-  const auto fail = [&] {
-    throw h5::Error("h5: cannot write attribute '" + name + "' of '" + g.path() + "/" + dataset +
-                    "' in '" + g.file_path() + "'");
-  };
-  Hid d(H5Dopen2(g.raw_id(), dataset.c_str(), H5P_DEFAULT), H5Dclose);
-  if (d.get() < 0) fail();
-  Hid type(H5Tcopy(H5T_C_S1), H5Tclose);
-  if (type.get() < 0 || H5Tset_size(type.get(), H5T_VARIABLE) < 0 ||
-      H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0)
-    fail();
-  Hid space(H5Screate(H5S_SCALAR), H5Sclose);
-  Hid a(H5Acreate2(d.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-        H5Aclose);
-  const char* p = value.c_str();
-  if (a.get() < 0 || H5Awrite(a.get(), type.get(), &p) < 0) fail();
 }
 
 void write_point(h5::Group& g, const PointSummary& p) {
@@ -184,7 +157,7 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
       table.push_back(x);
   }
   g.write_matrix("table", table, s.points.size(), kTableWidth);
-  set_dataset_string_attr(g, "table", "columns", kTableColumns);
+  g.set_dataset_attr("table", "columns", kTableColumns);
 }
 
 EnsembleSummary read_summary(const h5::Group& summary_group) {

@@ -2,12 +2,18 @@
 
 #include <gtest/gtest.h>
 
+#include <cinttypes>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <set>
+
+#include <unistd.h>
 
 #include "fallens/config_error.hpp"
 #include "fallens/scene_yaml.hpp"
+#include "fallens/stable_hash.hpp"
 
 using namespace fallens;
 
@@ -521,6 +527,43 @@ TEST(EnsemblePlan, EachRunCarriesItsSceneAsYaml) {
   for (const auto& run : plan.runs)
     EXPECT_EQ(scene_to_yaml(parse_scene_text(run.scene_yaml, "run.yaml")), run.scene_yaml);
   EXPECT_NE(plan.runs[0].scene_yaml, plan.runs[1].scene_yaml);
+}
+
+// The published FNV-1a 64 test vectors: the hash is the same under every compiler and library.
+static_assert(stable_hash64("") == 0xcbf29ce484222325ULL);
+TEST(StableHash, MatchesTheFnv1a64TestVectors) {
+  EXPECT_EQ(stable_hash64("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(stable_hash64("foobar"), 0x85944171f73967e8ULL);
+  EXPECT_EQ(stable_hash64(std::string_view("\0", 1)), 0xaf63bd4c8601b7dfULL);
+}
+
+TEST(EnsemblePlan, FingerprintCoversVersionEnsembleTextAndEveryRunsScene) {
+  const std::string text = kTiny + "sweep: [{key: contacts.mu_w, values: [0.5, 2]}]\n";
+  const EnsemblePlan plan = plan_of(text);
+  std::string what = std::string(FALLENS_VERSION) + "\n" + text;
+  for (const auto& run : plan.runs) what += "\n---\n" + run.scene_yaml;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016" PRIx64, stable_hash64(what));
+  EXPECT_EQ(plan.fingerprint, std::string(hex) + ":2");
+  EXPECT_EQ(plan_of(text).fingerprint, plan.fingerprint);
+  EXPECT_NE(plan_of(text + "seeds: [3]\n").fingerprint, plan.fingerprint);
+}
+
+TEST(EnsemblePlan, AnEditedSceneFileIsAnotherEnsemble) {
+  const auto dir = std::filesystem::temp_directory_path() / ("fallens-fp-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto write_scene = [&](const std::string& mu) {
+    std::ofstream(dir / "base.yaml") << "particles: {count: 100}\nwidth_d: 10.1\ncontacts: {mu: " << mu
+                                     << "}\nprotocol: {t_relax: 0.005, t_end: 0.01, seed: 77}\n";
+  };
+  const std::string text = "scene_file: base.yaml\nseeds: [1]\n";
+  write_scene("0.5");
+  const std::string before = parse_ensemble_text(text, "ens.yaml", dir.string()).fingerprint;
+  write_scene("0.6");
+  const std::string after = parse_ensemble_text(text, "ens.yaml", dir.string()).fingerprint;
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(before, after);
+  EXPECT_EQ(before.substr(16), ":1");
 }
 
 TEST(EnsemblePlan, FormatPlanListsRunsAndEndsWithTheTotal) {

@@ -1,6 +1,7 @@
 #include "fallens/h5_file.hpp"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -118,6 +119,31 @@ TEST_F(H5File, AttributesOfAllThreeTypes) {
   // After the last ": " comes HDF5's own innermost error description (here HDF5 1.10).
   EXPECT_EQ(error_of([&] { g.attr_double("missing"); }),
             "h5: cannot open attribute 'missing" + in + "can't locate attribute: 'missing'");
+}
+
+TEST_F(H5File, DatasetAttributeIsWrittenReplacedAndItsFailuresGiveHdf5sReason) {
+  {
+    File f = File::create(at("d.h5"));
+    Group g = f.root().create_group("s");
+    g.write("table", std::vector<double>{1.0, 2.0});
+    g.set_dataset_attr("table", "columns", "a,b");
+    g.set_dataset_attr("table", "columns", "a,b,c");  // replaces
+    EXPECT_EQ(error_of([&] { g.set_dataset_attr("missing", "columns", "a"); }),
+              "h5: cannot open dataset '/s/missing' in '" + at("d.h5") + "': object 'missing' doesn't exist");
+  }
+  File f = File::open_read(at("d.h5"));
+  char* value = nullptr;
+  const hid_t a = H5Aopen_by_name(f.root().raw_id(), "s/table", "columns", H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(a, 0);
+  const hid_t type = H5Aget_type(a);
+  ASSERT_GE(H5Aread(a, type, &value), 0);
+  EXPECT_STREQ(value, "a,b,c");
+  H5free_memory(value);
+  H5Tclose(type);
+  H5Aclose(a);
+  Group g = f.root().open_group("s");
+  EXPECT_EQ(error_of([&] { g.set_dataset_attr("table", "columns", "x"); }),
+            "h5: cannot replace attribute 'columns' of '/s/table' in '" + at("d.h5") + "': no write intent on file");
 }
 
 TEST_F(H5File, NestedGroupsAndChildren) {

@@ -82,6 +82,11 @@ struct EnsemblePlan {
   std::optional<StandardErrorTarget> target;
   std::string output;     // NAME.h5 unless the file says otherwise
   std::string yaml_text;  // the ensemble file as read
+  // What the ensemble computes, as "<16 hex digits>:<runs>": stable_hash64 of the fallens
+  // version (whose physics made the results), the ensemble file and every run's scene (so an
+  // edited base scene file is another ensemble). Checkpoints, outputs and shards of another
+  // fingerprint are refused; the same on every machine and compiler.
+  std::string fingerprint;
 };
 
 // Reads, expands and validates an ensemble file. Throws ConfigError.

@@ -74,6 +74,9 @@ class Group {  // also the root group of a file
   void set_attr(const std::string& name, bool) = delete;  // say 0/1 (or a string) explicitly
   // A uint64 attribute, for values that may exceed int64 (a run's seed).
   void set_attr_unsigned(const std::string& name, uint64_t value);
+  // A string attribute of dataset `dataset` below this group (a table's column names, where
+  // h5py users look for them); setting an existing one replaces it.
+  void set_dataset_attr(const std::string& dataset, const std::string& name, const std::string& value);
   bool has_attr(const std::string& name) const;
   double attr_double(const std::string& name) const;
   // NaN if the attribute is absent: a figure added after earlier files were written is unknown

@@ -3,11 +3,12 @@
 # and exit code 2 (command-line mistakes too, not CLI11's own codes); a small scene runs, prints
 # its summary and writes a valid file; tools/compare_runs.py finds two runs of one seed equal and
 # of two seeds different; SIGINT/SIGTERM end a run with its file written and exit 130/143.
-# Usage: test_cli.sh FALLENS PYTHON COMPARE_RUNS_PY
+# Usage: test_cli.sh FALLENS PYTHON COMPARE_RUNS_PY MPI_THREAD_SINGLE_SO
 set -euo pipefail
 FALLENS=$(readlink -f "$1")
 PY=$2
 COMPARE=$(readlink -f "$3")
+THREAD_SINGLE=$(readlink -f "$4")
 W=$(mktemp -d /tmp/fallens-cli-test.XXXXXX)
 trap 'rm -rf "$W"' EXIT
 cd "$W"
@@ -110,6 +111,9 @@ got=$?
 set -e
 [ "$got" -eq 2 ] && [ ! -s rank1.txt ] || fail "rank 1 of 'mpirun fallens run': exit $got, said: $(cat rank1.txt)"
 expect 2 "'fallens merge' is one process, but mpirun started it 2 times: run it without mpirun" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" merge m.h5 small.h5
+# An MPI that grants no threads (MPI_THREAD_SINGLE) is refused before any run, not raced.
+expect 2 "this MPI library gives thread level 0, below MPI_THREAD_FUNNELED (1), which fallens needs: rank 0 simulates in a thread beside its MPI loop" -- env LD_PRELOAD="$THREAD_SINGLE" "$FALLENS" ens.yaml -o single.h5
+[ ! -e single.h5 ] && [ ! -e single.h5.d ] || fail "a refused MPI left output behind"
 expect 2 "--shard: expected I/N with integers I and N, got '1/2/3'" -- "$FALLENS" ens.yaml --shard 1/2/3
 expect 2 "--shard: expected I/N with integers I and N, got 'a/b'" -- "$FALLENS" ens.yaml --shard a/b
 expect 2 "--shard: need 0 <= I < N, got '2/2'" -- "$FALLENS" ens.yaml --shard 2/2
@@ -156,6 +160,15 @@ for bad in 999999 x1; do
   "$PY" -c "import h5py, sys; f = h5py.File('bad.h5', 'a'); f.move('/runs/000001', '/runs/' + sys.argv[1])" "$bad"
   expect 2 "'bad.h5': /runs/$bad is not a run of its ensemble (runs are 000000 to 000001)" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
 done
+# A run in two shards is named with both files; a shard given twice, as such.
+cp sh1.h5 again.h5
+expect 2 "run 000001 is in two shards, 'sh1.h5' and 'again.h5': merge takes each shard of one ensemble once" -- "$FALLENS" merge m.h5 sh1.h5 again.h5
+expect 2 "'./sh1.h5' is given twice (as 'sh1.h5' before): name each shard once" -- "$FALLENS" merge m.h5 sh1.h5 ./sh1.h5
+# A run that does not read is named in its shard, not in the output's temporary file.
+cp sh1.h5 bad.h5
+"$PY" -c "import h5py; f = h5py.File('bad.h5', 'a'); del f['/runs/000001/timing']"
+expect 2 "h5: cannot open group '/runs/000001/timing' in 'bad.h5': object 'timing' doesn't exist" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
+[ ! -e m.h5 ] || fail "a refused merge wrote m.h5"
 # Merge takes shards: a run file, or a file that is not HDF5, is named as such.
 expect 2 "'small.h5' is not an ensemble file (a 'fallens run' file): merge takes the files of fallens ENSEMBLE --shard I/N" -- "$FALLENS" merge m.h5 sh1.h5 small.h5
 echo "not HDF5" >notes.h5
