@@ -514,6 +514,14 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       plan.runs.push_back(std::move(run));
     }
   }
+  // Gamma and K mu_w come from the top's fit: without it every run's is NaN, and the target
+  // would never be reached (each point would run all its seeds while seeming to aim lower).
+  if (plan.target)
+    for (const PlannedRun& run : plan.runs)
+      if (!run.scene.measure.top.enabled)
+        r.fail(*f.get("target_standard_error"),
+               "needs measure.top in every run's scene (" + plan.target->quantity + " is fitted to the top), "
+               "and run " + std::to_string(run.index) + " (" + run.label + ") does not measure it");
   plan.fingerprint = fingerprint_of(plan);
   return plan;
 }

@@ -816,8 +816,33 @@ int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_C
   return code;
 }
 
+namespace {
+
+// An existing output that holds an ensemble's own runs (a shard, or an ensemble's output), not
+// an earlier merge: replacing it would lose runs that may exist nowhere else. Without this,
+// `fallens merge s*.h5` (the output forgotten) replaced the first shard with the others' runs.
+void refuse_to_replace_runs(const std::string& output) {
+  if (!fs::is_regular_file(output) || h5::seal_is_broken(output) || !h5::is_valid_hdf5(output)) return;
+  std::lock_guard lock(hdf5_mutex());
+  std::string what;
+  try {
+    const h5::File f = h5::File::open_read(output);
+    const h5::Group root = f.root();
+    if (!root.has("ensemble") || !root.has("runs") || root.has_attr("merged_files")) return;
+    what = root.has_attr("shard") ? "shard " + root.attr_string("shard") + " of ensemble '" + root.attr_string("ensemble") + "'"
+                                  : "the output of ensemble '" + root.attr_string("ensemble") + "'";
+  } catch (const h5::Error&) {
+    return;  // not a file fallens can read as an ensemble's: replaced, like any other output
+  }
+  throw std::runtime_error("output '" + output + "' is " + what +
+                           ": merge would replace its runs; name a new file first: fallens merge OUT.h5 SHARD.h5...");
+}
+
+}  // namespace
+
 int merge_shards(const std::string& output, const std::vector<std::string>& shards) {
   h5::require_writable(output);
+  refuse_to_replace_runs(output);
   PlanInfo info;
   std::vector<std::pair<int64_t, std::string>> sources;
   std::map<int64_t, std::string> shard_of;  // each run's shard, to name both of a duplicate

@@ -296,7 +296,13 @@ std::vector<double> read_times(const Reader& r, const Fields& f, std::string_vie
 // A length the measurement stores in units of d.
 double read_diameters(const Fields& f, const std::string& stem, double fallback, const Scale& s) {
   const auto length = find_length(f, stem, false, Range::kPositive);
-  return length ? length->diameters(s) : fallback;
+  if (!length) return fallback;
+  const double in_d = length->diameters(s);
+  // A finite length in metres can overflow in diameters (1e308 m / 1.5e-3 m), and an infinite
+  // one is stored as a scene that no longer reads back.
+  f.reader().require(*length->item, std::isfinite(in_d),
+                     "must be a finite number of diameters once divided by d = " + detail::format_number(s.d) + " m");
+  return in_d;
 }
 
 void enable_all(MeasurementSpec& m) {
@@ -536,16 +542,31 @@ Scene read_geometry(const Reader& r, const Fields& top) {
     require_width(r, *w, scale);
   }
   s.gravity = top.number("gravity", s.gravity, Range::kNonNegative);
+  // Upper bounds where the run would otherwise hang or fail in its arithmetic, not its physics:
+  // the number of events grows with v0 and sqrt(g) (v0 = 1e10 m/s needs ~1e11 events, and at
+  // 1e300 velocities and times overflow: a NaN v_rms, a time_stuck stop), and the clock's
+  // resolution, t * 2.2e-16, must stay far below the collision times of a dense pile.
+  if (const Item* g = top.get("gravity"))
+    r.require(*g, s.gravity <= 1e4, "must be <= 1e4 m/s^2 (about 1000 g; beyond it the runs' events and arithmetic run away)");
 
   const Fields protocol(r, section(top, "protocol"), kProtocolKeys);
   ProtocolSpec& p = s.protocol;
   if (const auto sp = find_length(protocol, "lattice_spacing", false, Range::kAny)) {
     p.lattice_spacing = sp->diameters(scale);
     require_diameter(r, *sp, scale, "closer lattice sites would overlap");
+    r.require(*sp->item, p.lattice_spacing <= 1e3,
+              "must be <= " + std::string(sp->unit == Unit::kDiameter ? "1000" : detail::format_number(1e3 * d) + " m = 1000 d") +
+                  " (a starting lattice, not a gas; far beyond it the pile's height overflows)");
   }
   p.v0 = protocol.number("v0", p.v0, Range::kNonNegative);
+  if (const Item* v = protocol.get("v0"))
+    r.require(*v, p.v0 <= 1e3, "must be <= 1e3 m/s (the events of a run grow with v0; beyond it they and its arithmetic run away)");
   p.t_relax = protocol.number("t_relax", p.t_relax, Range::kNonNegative);
   p.t_end = protocol.number("t_end", p.t_end, Range::kPositive);
+  for (const char* key : {"t_relax", "t_end"})
+    if (const Item* t = protocol.get(key))
+      r.require(*t, r.number(*t, Range::kAny) <= 1e4,
+                "must be <= 1e4 s (the clock resolves t * 2.2e-16 s, which must stay far below a dense pile's collision times)");
   p.remove_piston = protocol.boolean("remove_piston", p.remove_piston);
   p.v_rms_at_removal = protocol.number("v_rms_at_removal", p.v_rms_at_removal, Range::kNonNegative);
   if (const Item* v = protocol.get("v_rms_at_removal"))  // one factor cannot set a pile at rest moving

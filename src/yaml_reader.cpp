@@ -167,21 +167,33 @@ static void refuse_nul_bytes(const std::string& text, const std::string& file) {
   throw ConfigError(file, line, "syntax", "a NUL byte here (a YAML file is text)");
 }
 
-static void refuse_nul_scalars(const YAML::Node& node, const std::string& path, const std::string& file) {
+// Aliases (*name) share the node they name, so a few lines of nested aliases make a tree of
+// 10^8 nodes and more (each level of `a2: [*a1, *a1, ...]` multiplies it): every walk over it,
+// this one first, would take hours. A configuration, sweeps and seed lists included, holds far
+// fewer values than this; counting them bounds every later walk too.
+constexpr int64_t kMaxYamlNodes = 2'000'000;
+
+static void refuse_nul_scalars(const YAML::Node& node, const std::string& path, const std::string& file,
+                               int64_t& nodes) {
   const auto refuse = [&](const YAML::Node& at, const std::string& key) {
     throw ConfigError(file, at.Mark().line + 1, key.empty() ? "syntax" : key,
                       "contains a NUL character (\\0), which the output's strings cannot hold");
   };
+  if (++nodes > kMaxYamlNodes)
+    throw ConfigError(file, node.Mark().line + 1, path.empty() ? "syntax" : path,
+                      "the file expands to more than " + std::to_string(kMaxYamlNodes) +
+                          " values here (through aliases, *name, that repeat what they name)");
   if (node.IsScalar()) {
     if (node.Scalar().find('\0') != std::string::npos) refuse(node, path);
   } else if (node.IsSequence()) {
-    for (size_t k = 0; k < node.size(); ++k) refuse_nul_scalars(node[k], path + "[" + std::to_string(k) + "]", file);
+    for (size_t k = 0; k < node.size(); ++k)
+      refuse_nul_scalars(node[k], path + "[" + std::to_string(k) + "]", file, nodes);
   } else if (node.IsMap()) {
     for (const auto& entry : node) {
       const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
       const std::string child = path.empty() ? key : path + "." + key;
       if (key.find('\0') != std::string::npos) refuse(entry.first, path);
-      refuse_nul_scalars(entry.second, child, file);
+      refuse_nul_scalars(entry.second, child, file, nodes);
     }
   }
 }
@@ -212,7 +224,8 @@ YAML::Node load_yaml(const std::string& text, const std::string& file) {
     // only in its private NodeBuilder. Files are read before simulating, never during it.
     if (starts.empty()) return YAML::Node();
     YAML::Node root = YAML::Load(text);
-    refuse_nul_scalars(root, "", file);
+    int64_t nodes = 0;
+    refuse_nul_scalars(root, "", file, nodes);
     return root;
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line + 1, "syntax", e.msg);

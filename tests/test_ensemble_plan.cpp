@@ -498,16 +498,19 @@ TEST(EnsemblePlan, ALongSweptValueIsCutShortInTheMessage) {
 }
 
 TEST(EnsemblePlan, TargetOutputAndName) {
-  const EnsemblePlan plan =
-      parse_ensemble_text(kTiny + "target_standard_error: {quantity: gamma, value: 0.01}\n",
-                          "studies/my-study.yaml", "studies");
+  const std::string text = kTiny + "  measure: {top: {dt: 5e-4}}\ntarget_standard_error: {quantity: gamma, value: 0.01}\n";
+  const EnsemblePlan plan = parse_ensemble_text(text, "studies/my-study.yaml", "studies");
   EXPECT_EQ(plan.name, "my-study");
   EXPECT_EQ(plan.output, "my-study.h5");
   EXPECT_EQ(plan.source, "studies/my-study.yaml");
   ASSERT_TRUE(plan.target.has_value());
   EXPECT_EQ(plan.target->quantity, "gamma");
   EXPECT_EQ(plan.target->value, 0.01);
-  EXPECT_EQ(plan.yaml_text, kTiny + "target_standard_error: {quantity: gamma, value: 0.01}\n");
+  EXPECT_EQ(plan.yaml_text, text);
+  // Gamma and K mu_w are fitted to the top: a target on them needs it measured in every run.
+  EXPECT_EQ(error_of(kTiny + "target_standard_error: {quantity: K_mu_w, value: 0.01}\n"),
+            "ens.yaml:5: target_standard_error: needs measure.top in every run's scene (K_mu_w is fitted to the "
+            "top), and run 0 (seed=77) does not measure it");
   const EnsemblePlan named = plan_of("name: other\noutput: out/x.h5\n" + kTiny);
   EXPECT_EQ(named.name, "other");
   EXPECT_EQ(named.output, "out/x.h5");

@@ -131,6 +131,10 @@ TEST(RunScene, NothingAskedNothingMeasured) {
   EXPECT_TRUE(r.energy.t.empty());
   EXPECT_TRUE(r.snapshots.positions.empty());
   EXPECT_EQ(r.fall.points, 0);
+  // Not measured is NaN, not 0: a 0 entered ensemble means as a measured Gamma.
+  EXPECT_TRUE(std::isnan(r.fall.gamma));
+  EXPECT_TRUE(std::isnan(r.fall.K_mu_w));
+  EXPECT_TRUE(std::isnan(r.fall.S0));
   EXPECT_TRUE(std::isnan(r.energy_residual));
   EXPECT_GT(r.v_rms_t0, 0.03);  // always measured
   EXPECT_GT(r.pair_collisions, 1000);

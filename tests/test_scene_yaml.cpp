@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "fallens/config_error.hpp"
 #include "fallens/initial_state.hpp"
@@ -303,6 +304,22 @@ TEST(SceneYaml, RandomWallFollowsThePhiloxRule) {
   expect_same(a.left_wall, b.left_wall, "same map seed");
 }
 
+// Nested aliases: nine short lines that expand to 10^9 values. Walking them took hours; the
+// count of values stops the walk once it passes two million.
+TEST(SceneYaml, AliasesExpandingBeyondTwoMillionValuesAreRefusedAtOnce) {
+  std::ostringstream text;
+  text << "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int k = 1; k <= 8; ++k) {
+    text << 'a' << k << ": &a" << k << " [*a" << k - 1;
+    for (int j = 1; j < 10; ++j) text << ", *a" << k - 1;
+    text << "]\n";
+  }
+  EXPECT_EQ(error_of(text.str()), "bad.yaml:1: a6[0][6][8][8][8][8][8]: the file expands to more than 2000000 values "
+                            "here (through aliases, *name, that repeat what they name)");
+  // A few aliases are fine (and then reported as the unknown keys they are here).
+  EXPECT_EQ(error_of("a0: &a0 [x, x]\na1: [*a0, *a0]\n").substr(0, 27), "bad.yaml:1: a0: unknown key");
+}
+
 TEST(SceneYaml, ErrorCarriesFileLineAndKey) {
   try {
     (void)load_scene_file(kSource + "/tests/data/scene-bad-eps.yaml");
@@ -526,6 +543,25 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"DensityBeyondArithmetic", "particles: {density: 1e300}\n",
                  "bad.yaml:1: particles.density: must be in [1e-3, 1e6] kg/m^3 (plausible materials; it "
                  "sets the unit of mass only), got 1e300"},
+        // Finite as written, beyond what a run can do: each used to crash, hang or fail later.
+        BadInput{"LatticeSpacingOverflowingInDiameters", "protocol: {lattice_spacing: 1e308}\n",
+                 "bad.yaml:1: protocol.lattice_spacing: must be <= 1.5 m = 1000 d (a starting lattice, not a "
+                 "gas; far beyond it the pile's height overflows), got 1e308"},
+        BadInput{"BinHeightOverflowingInDiameters", "measure: {packing: {bin_height: 1e308}}\n",
+                 "bad.yaml:1: measure.packing.bin_height: must be a finite number of diameters once divided "
+                 "by d = 0.0015 m, got 1e308"},
+        BadInput{"VelocitiesThatRunAway", "protocol: {v0: 1e10}\n",
+                 "bad.yaml:1: protocol.v0: must be <= 1e3 m/s (the events of a run grow with v0; beyond it "
+                 "they and its arithmetic run away), got 1e10"},
+        BadInput{"GravityThatRunsAway", "gravity: 1e300\n",
+                 "bad.yaml:1: gravity: must be <= 1e4 m/s^2 (about 1000 g; beyond it the runs' events and "
+                 "arithmetic run away), got 1e300"},
+        BadInput{"AFallOfAgesBeyondTheClock", "protocol: {t_end: 1e300}\n",
+                 "bad.yaml:1: protocol.t_end: must be <= 1e4 s (the clock resolves t * 2.2e-16 s, which must "
+                 "stay far below a dense pile's collision times), got 1e300"},
+        BadInput{"ARelaxationOfAgesBeyondTheClock", "protocol: {t_relax: 2e4}\n",
+                 "bad.yaml:1: protocol.t_relax: must be <= 1e4 s (the clock resolves t * 2.2e-16 s, which must "
+                 "stay far below a dense pile's collision times), got 2e4"},
         BadInput{"DiameterBelowAMicron", "particles:\n  diameter: 1e-20\n",
                  "bad.yaml:2: particles.diameter: must be in [1e-6, 10] m (grains from a micron to "
                  "ten metres), got 1e-20"},

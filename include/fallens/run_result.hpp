@@ -84,14 +84,17 @@ struct Snapshots {
 // and gamma_half - gamma the model's misfit, which no fit error shows (the paper scene: 0.91
 // against 0.81, fit s.e. 0.002). rms_residual is the fit's rms misfit of h_cm (m). Both NaN
 // without a fit, and when read from a file written before they existed (0.4 and earlier).
+// Every figure is NaN in a run that did not measure the top (no measure.top): 0 would read as
+// a measured Gamma, enter ensemble means and satisfy a target_standard_error on gamma.
 struct FallSummary {
-  double gamma = 0.0, gamma_stderr = 0.0;
-  double K_mu_w = 0.0, K_mu_w_stderr = 0.0;
-  double S0 = 0.0, h0 = 0.0;     // aspect ratio and initial height (m) at t = 0
-  double t_fit_end = 0.0;        // s
+  static constexpr double kNotMeasured = std::numeric_limits<double>::quiet_NaN();
+  double gamma = kNotMeasured, gamma_stderr = kNotMeasured;
+  double K_mu_w = kNotMeasured, K_mu_w_stderr = kNotMeasured;
+  double S0 = kNotMeasured, h0 = kNotMeasured;  // aspect ratio and initial height (m) at t = 0
+  double t_fit_end = kNotMeasured;              // s
   int points = 0;
-  double gamma_half = std::numeric_limits<double>::quiet_NaN();
-  double rms_residual = std::numeric_limits<double>::quiet_NaN();  // m
+  double gamma_half = kNotMeasured;
+  double rms_residual = kNotMeasured;  // m
 };
 
 struct RunResult {

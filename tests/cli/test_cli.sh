@@ -160,6 +160,10 @@ for bad in 999999 x1; do
   "$PY" -c "import h5py, sys; f = h5py.File('bad.h5', 'a'); f.move('/runs/000001', '/runs/' + sys.argv[1])" "$bad"
   expect 2 "'bad.h5': /runs/$bad is not a run of its ensemble (runs are 000000 to 000001)" -- "$FALLENS" merge m.h5 sh.h5 bad.h5
 done
+# The output forgotten (`fallens merge s*.h5`): a shard, or an ensemble's output, is not replaced.
+expect 2 "output 'sh.h5' is shard 0/2 of ensemble 'ens': merge would replace its runs; name a new file first: fallens merge OUT.h5 SHARD.h5..." -- "$FALLENS" merge sh.h5 sh1.h5
+expect 0 "merged 2 shards into m2.h5" -- "$FALLENS" merge m2.h5 sh.h5 sh1.h5
+expect 0 "merged 2 shards into m2.h5" -- "$FALLENS" merge m2.h5 sh.h5 sh1.h5  # an earlier merge is replaced
 # A run in two shards is named with both files; a shard given twice, as such.
 cp sh1.h5 again.h5
 expect 2 "run 000001 is in two shards, 'sh1.h5' and 'again.h5': merge takes each shard of one ensemble once" -- "$FALLENS" merge m.h5 sh1.h5 again.h5
