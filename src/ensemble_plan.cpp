@@ -108,6 +108,13 @@ std::string checked_key(const Reader& r, const Item& at, const std::string& key)
   return key;
 }
 
+// A whole protocol mapping may not carry a seed either: 'seeds' would silently replace it, and
+// without 'seeds' the seed would vary outside the one place that names it.
+void refuse_seed_inside(const Reader& r, const std::string& key, const Item& value) {
+  if (key == "protocol" && value.value.IsMap() && value.value["seed"])
+    r.fail(value, "sets protocol.seed: the seed is set by 'seeds'; vary it there");
+}
+
 // Whether setting `outer` replaces what was set at `key` (the same key, or one inside it).
 bool covers(const std::string& outer, const std::string& key) {
   return key == outer || (key.starts_with(outer) && key[outer.size()] == '.');
@@ -221,6 +228,7 @@ Dimension read_sweep_entry(const Reader& r, const Item& entry, size_t index) {
   const auto elements = r.elements(*values);
   if (elements.empty()) r.fail(*values, "must list at least one value");
   for (size_t k = 0; k < elements.size(); ++k) {
+    refuse_seed_inside(r, dim.key, elements[k]);
     dim.values.push_back({dim.key, r.line(elements[k]), r.line(*key),
                           {"sweep", std::to_string(index), "values", std::to_string(k)}});
     dim.texts.push_back(detail::compact_yaml(elements[k].value));
@@ -295,8 +303,10 @@ double width_for_aspect(Scene scene, double target) {
   const double step = scene.protocol.lattice_spacing * scene.particles.diameter;
   // Beyond n = count + 1/target every pile is one row with S0 < target: the search ends there.
   const auto last = scene.particles.count + static_cast<int64_t>(std::ceil(1.0 / target)) + 1;
-  double best_width = step, best_error = INFINITY;
-  for (int64_t n = 1; n <= last; ++n) {
+  // The container must be wider than a particle: with s = d one site per row is not enough.
+  const int64_t first = step > scene.particles.diameter ? 1 : 2;
+  double best_width = static_cast<double>(first) * step, best_error = INFINITY;
+  for (int64_t n = first; n <= last; ++n) {
     scene.width = static_cast<double>(n) * step;
     const double error = std::abs(initial_aspect_ratio(scene) - target);
     if (error < best_error) best_error = error, best_width = scene.width;
@@ -338,6 +348,9 @@ class Expander {
       } else {
         apply({"width", line, line, {}},
               YAML::Node(detail::format_number(width_for_aspect(geometry, target))));
+        // The count as the base scene gives it, also when it gives layers: kept as layers, the
+        // count would follow the new width, and neither N nor S0 be the ones asked for.
+        apply({"particles.count", line, line, {}}, YAML::Node(geometry.particles.count));
       }
     }
     return detail::parse_scene_node(root, sources);
@@ -432,6 +445,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   if (const Item* set = f.get("set")) {
     for (const auto& entry : r.any_entries(*set)) {
       const std::string key = checked_key(r, entry, entry.key.Scalar());
+      refuse_seed_inside(r, key, entry);
       require_apart_from_set(r, entry, key, e.set);
       // `set` applies before the sweeps: a swept key at or around it would replace it.
       for (const auto& dim : e.dims)

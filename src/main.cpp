@@ -295,7 +295,7 @@ int cmd_ensemble(int argc, char** argv) {
       app.add_option("-o,--output", output, "output file (default: the ensemble's output key, or its name with .h5)");
   app.add_flag("--resume", opt.resume, "reuse the runs already checkpointed in OUTPUT.d/; exit at once if OUTPUT is complete; "
                  "refuse an existing OUTPUT of another ensemble or shard");
-  app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
+  const CLI::Option* shard_option = app.add_option("--shard", shard, "run only slice I of N (I = 0..N-1), e.g. --shard 0/4");
   app.set_version_flag("--version", "fallens " FALLENS_VERSION);
   if (const int stop = parse_command_line(app, argc, argv, "fallens ENSEMBLE.yaml"); stop >= 0) return stop;
   keep_freed_memory();
@@ -318,7 +318,8 @@ int cmd_ensemble(int argc, char** argv) {
   std::string error;
   try {
     require_named_output(output_option, output);
-    if (!shard.empty()) {
+    // Given but empty (`--shard "$SHARD"` with SHARD unset) is an error, not the whole ensemble.
+    if (shard_option->count() > 0) {
       const auto slash = shard.find('/');
       if (slash == std::string::npos || !parse_count(shard.substr(0, slash), opt.shard) ||
           !parse_count(shard.substr(slash + 1), opt.shards))

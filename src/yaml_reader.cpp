@@ -246,7 +246,16 @@ std::string read_text_file(const std::string& path, std::string_view kind,
   std::string text;
   char buf[1 << 14];
   size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) text.append(buf, n);
+  // A configuration is a few kB; a device such as /dev/zero, or a data file given by mistake,
+  // would otherwise be read until memory runs out (then: "std::bad_alloc", naming no file).
+  constexpr size_t kMaxBytes = size_t{16} << 20;
+  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) {
+    text.append(buf, n);
+    if (text.size() > kMaxBytes)
+      throw ConfigError(error_file, error_line, error_key,
+                        "cannot read " + std::string(kind) + " file '" + path +
+                            "': longer than 16 MB, which no configuration is (is it the right file?)");
+  }
   // fopen accepts a directory; the read then fails with EISDIR.
   if (std::ferror(f.get())) throw cannot(errno);
   return text;

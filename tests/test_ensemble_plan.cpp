@@ -245,6 +245,28 @@ TEST(EnsemblePlan, AspectRatioAtFixedCountSetsTheWidth) {
   EXPECT_NEAR(initial_aspect_ratio(plan.runs[1].scene), 2.0, 0.3);
 }
 
+// A base scene that gives its pile in layers keeps the count those give at its own width; it
+// used to keep the layers, so that N followed the new width and S0 missed (1.87 for 1).
+TEST(EnsemblePlan, AspectRatioAtFixedCountKeepsTheCountOfABaseGivenInLayers) {
+  const EnsemblePlan plan = plan_of(
+      "scene: {particles: {layers: 80}, protocol: {t_end: 0.01, t_relax: 0}}\n"
+      "aspect_ratio: {values: [1, 3.5], at: fixed_count}\n");
+  ASSERT_EQ(plan.runs.size(), 2u);
+  for (const auto& run : plan.runs) EXPECT_EQ(run.scene.particles.count, 1560);  // 80 rows of 19.5 at L = 20.2 d
+  EXPECT_NEAR(initial_aspect_ratio(plan.runs[0].scene), 1.0, 0.05);
+  EXPECT_NEAR(initial_aspect_ratio(plan.runs[1].scene), 3.5, 0.2);
+}
+
+// With s = d a box of one lattice site is as wide as a particle, which no scene may be: the
+// search starts at two sites (it chose L = d, and the run was refused).
+TEST(EnsemblePlan, AspectRatioAtFixedCountNeverChoosesABoxOneParticleWide) {
+  const EnsemblePlan plan = plan_of(
+      "scene: {particles: {count: 50}, protocol: {lattice_spacing_d: 1, t_end: 0.01, t_relax: 0}}\n"
+      "aspect_ratio: {values: [40], at: fixed_count}\n");
+  ASSERT_EQ(plan.runs.size(), 1u);
+  EXPECT_NEAR(plan.runs[0].scene.width, 2.0 * plan.runs[0].scene.particles.diameter, 1e-15);
+}
+
 TEST(EnsemblePlan, SceneFileIsRelativeToTheEnsembleAndItsErrorsNameIt) {
   const std::string dir = kSource + "/tests/data";
   const EnsemblePlan plan = parse_ensemble_text(
@@ -353,6 +375,11 @@ TEST(EnsemblePlan, EnsembleLevelErrors) {
             "ens.yaml:5: seeds: must be {count: N, base: B} or a list of seeds, got '8'");
   EXPECT_EQ(error_of(kTiny + "sweep: [{key: protocol.seed, values: [1]}]\n"),
             "ens.yaml:5: sweep[0].key: the seed is set by 'seeds'; vary it there");
+  // Nor inside a whole protocol mapping, where 'seeds' silently replaced it.
+  EXPECT_EQ(error_of(kTiny + "sweep: [{key: protocol, values: [{t_end: 0.01, seed: 5}]}]\n"),
+            "ens.yaml:5: sweep[0].values[0]: sets protocol.seed: the seed is set by 'seeds'; vary it there");
+  EXPECT_EQ(error_of(kTiny + "set: {protocol: {t_end: 0.01, seed: 5}}\n"),
+            "ens.yaml:5: set.protocol: sets protocol.seed: the seed is set by 'seeds'; vary it there");
   EXPECT_EQ(error_of(kTiny + "sweep: [{key: 'contacts..mu', values: [1]}]\n"),
             "ens.yaml:5: sweep[0].key: must be a dotted scene key such as contacts.mu_w, got 'contacts..mu'");
   EXPECT_EQ(error_of(kTiny + "sweep:\n  - {key: gravity, values: [1]}\n  - {key: gravity, values: [2]}\n"),

@@ -57,6 +57,8 @@ expect 2 "unknown.yaml:2: contacts.epsilon: unknown key; allowed keys: eps, mu, 
 expect 2 "syntax.yaml:2: syntax: end of sequence flow not found" -- "$FALLENS" run syntax.yaml
 expect 2 "strip.yaml:3: walls.strips[0]: must lie within the walls' span [-36.7, 80.06] d (free fall below the piston top to h0 + 10 d), got [499, 501) d" -- "$FALLENS" run strip.yaml
 expect 2 "missing.yaml: cannot open scene file 'missing.yaml': No such file or directory" -- "$FALLENS" run missing.yaml
+# A device or a data file is not read until memory runs out (it ended in "std::bad_alloc").
+expect 2 "/dev/zero: cannot read scene file '/dev/zero': longer than 16 MB, which no configuration is (is it the right file?)" -- "$FALLENS" run /dev/zero
 expect 2 "cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-dir' does not exist" -- "$FALLENS" run small.yaml -o /nonexistent-dir/x.h5
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o small.h5 --seed 4
 printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {top: {}}\n' > no-energy.yaml
@@ -116,6 +118,7 @@ expect 2 "this MPI library gives thread level 0, below MPI_THREAD_FUNNELED (1), 
 [ ! -e single.h5 ] && [ ! -e single.h5.d ] || fail "a refused MPI left output behind"
 expect 2 "--shard: expected I/N with integers I and N, got '1/2/3'" -- "$FALLENS" ens.yaml --shard 1/2/3
 expect 2 "--shard: expected I/N with integers I and N, got 'a/b'" -- "$FALLENS" ens.yaml --shard a/b
+expect 2 "--shard: expected I/N with integers I and N, got ''" -- "$FALLENS" ens.yaml --shard ""
 expect 2 "--shard: need 0 <= I < N, got '2/2'" -- "$FALLENS" ens.yaml --shard 2/2
 expect 2 "output ens.yaml is the input file: choose another with -o" -- "$FALLENS" ens.yaml -o ens.yaml
 expect 2 "output small.yaml is the ensemble's scene file: choose another with -o" -- "$FALLENS" ens.yaml -o small.yaml
