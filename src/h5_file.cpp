@@ -260,10 +260,6 @@ T get_attr(const Group& g, const std::string& name) {
   return v;
 }
 
-// AtomicFile's temporary for `final_path`, which require_writable probes under the same name.
-std::string temporary_path(const std::string& final_path) {
-  return final_path + ".partial-" + std::to_string(::getpid());
-}
 
 // The directory an output goes into: its parent, or "." for a bare file name.
 std::string directory_of(const std::string& path) {
@@ -598,8 +594,12 @@ void File::close() {
 
 // ---------------------------------------------------------------------------------- AtomicFile
 
+std::string partial_path_of(const std::string& final_path) {
+  return final_path + ".partial-" + std::to_string(::getpid());
+}
+
 AtomicFile::AtomicFile(std::string final_path)
-    : final_(std::move(final_path)), partial_(temporary_path(final_)) {
+    : final_(std::move(final_path)), partial_(partial_path_of(final_)) {
   require_writable(final_);
   // Strong close: commit() must not leave the file open through a Group the caller still holds.
   file_ = File::create(partial_, true);
@@ -673,7 +673,7 @@ void require_writable(const std::string& path) {
   // under AtomicFile's own temporary name ("<path>.partial-<pid>"), so that a name too long for
   // the file system fails here and not after the run. One that exists is a dead writer's
   // leftover, which AtomicFile truncates: the directory decides.
-  const std::string probe = temporary_path(path);
+  const std::string probe = partial_path_of(path);
   if (::access(probe.c_str(), F_OK) == 0) {
     if (::access(dir.c_str(), W_OK) != 0)
       fail("directory '" + dir + "' is not writable (" + std::generic_category().message(errno) + ")");

@@ -12,11 +12,13 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -159,11 +161,20 @@ void print_run_summary(const RunResult& r, double diameter, const std::string& o
 
 // Ctrl-C or SIGTERM during `fallens run`: the first ends the run within a few ms (the engine asks
 // between events, once per watchdog block) and the file is still written (status
-// "interrupted"); a second one ends the process at once.
+// "interrupted"); a second one ends the process at once, removing the file being written (its
+// temporary name, set before the write: the final name appears whole or not at all) and dying
+// of the signal. unlink, signal and raise are async-signal-safe.
 volatile std::sig_atomic_t g_run_signal = 0;
+char g_partial_output[4096] = "";
+volatile std::sig_atomic_t g_partial_output_set = 0;  // set once the name is whole
 extern "C" void on_run_signal(int sig) {
+  if (g_run_signal != 0) {
+    if (g_partial_output_set) ::unlink(g_partial_output);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
   g_run_signal = sig;
-  std::signal(sig, SIG_DFL);
 }
 
 int cmd_run(int argc, char** argv) {
@@ -214,6 +225,12 @@ int cmd_run(int argc, char** argv) {
   const RunResult result = run_scene(scene, options);
   if (options.progress) std::fprintf(stderr, "\n");
   const char* user = std::getenv("USER");
+  const std::string partial = h5::partial_path_of(output);
+  if (partial.size() < sizeof g_partial_output) {
+    std::memcpy(g_partial_output, partial.c_str(), partial.size() + 1);
+    std::atomic_signal_fence(std::memory_order_release);  // the name is whole before it is used
+    g_partial_output_set = 1;
+  }
   write_run_file(output, result, scene_to_yaml(scene), run_file_info(scene, user ? user : "unknown"));
   print_run_summary(result, scene.particles.diameter, output);
   if (result.status == "interrupted") return exit_code_for_signal(g_run_signal);

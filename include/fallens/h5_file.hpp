@@ -141,6 +141,10 @@ class File {
 // leaves a file under the final name that looks whole (a SIGKILLed writer may leave its
 // ".partial-<pid>", never the final name). commit() closes every handle into the file, so it is
 // complete when renamed; Groups obtained from file() are dead afterwards.
+// AtomicFile's temporary name for `final_path` in this process, "<final>.partial-<pid>", which
+// require_writable also probes.
+std::string partial_path_of(const std::string& final_path);
+
 class AtomicFile {
  public:
   explicit AtomicFile(std::string final_path);  // require_writable() first, then create temporary

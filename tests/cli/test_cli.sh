@@ -89,6 +89,27 @@ for sig in INT:130 TERM:143; do
   [[ "$status" == *'"interrupted"'* ]] || fail "SIG${sig%:*}: file lacks status interrupted"
   echo "ok: SIG${sig%:*} -> ${sig#*:}, file written"
 done
+# A second Ctrl-C ends the run at once; one that comes while the file is written removes the
+# file's temporary name (it was left behind, a few ms after the first). The paper's scene is
+# written in a few ms: the gaps below put the second signal before, in and after the write.
+cp "$(dirname "$COMPARE")/../scenes/duran1996.yaml" paper.yaml
+for gap in 0 0.001 0.002 0.003 0.004 0.005 0.006 0.008; do
+  rm -f twice.h5 twice.h5.partial-*
+  "$FALLENS" run paper.yaml -o twice.h5 -q >/dev/null 2>&1 &
+  pid=$!
+  sleep 0.15
+  kill -INT "$pid"
+  sleep "$gap"
+  kill -INT "$pid" 2>/dev/null || true  # it may have ended already
+  set +e
+  wait "$pid"
+  got=$?
+  set -e
+  [ "$got" -eq 130 ] || fail "two SIGINTs $gap s apart: exit $got, expected 130"
+  if ls twice.h5.partial-* >/dev/null 2>&1; then fail "two SIGINTs $gap s apart left $(ls twice.h5.partial-*)"; fi
+  [ ! -e twice.h5 ] || h5dump -H twice.h5 >/dev/null || fail "two SIGINTs $gap s apart left a broken twice.h5"
+done
+echo "ok: a second SIGINT leaves no partial file"
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
 expect 2 "Usage" -- "$FALLENS"
