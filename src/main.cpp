@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <charconv>
 #include <chrono>
 #include <csignal>
@@ -69,8 +70,8 @@ bool same_file(const std::string& a, const std::string& b) {
   return !a.empty() && !b.empty() && fs::exists(a) && fs::exists(b) && fs::equivalent(a, b);
 }
 
-// `fallens run` and `fallens merge` are one process each: under `mpirun -n N` every rank would
-// do the same work and write the same file. Rank 0 throws the reason; the others return true
+// `fallens run`, `merge`, `plan` and `summary` are one process each: under `mpirun -n N` every
+// rank would do the same work and write the same file, or print the same table N times. Rank 0 throws the reason; the others return true
 // (exit quietly with code 2).
 bool refused_under_mpirun(const std::string& what, const std::string& instead) {
   const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE");
@@ -100,16 +101,37 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "fallens: " << e.what() << "\nRun '" << help << " --help' for the options.\n";
+    std::string reason = e.what();
+    // A misspelt option (--verison) also leaves the file argument missing, and CLI11 names the
+    // missing argument first ("ensemble is required"), which hides the typo: name the typo.
+    if (dynamic_cast<const CLI::RequiredError*>(&e))
+      for (int k = 1; k < argc; ++k) {
+        const std::string arg = argv[k];
+        if (arg == "--") break;
+        if (arg.size() < 2 || arg[0] != '-' || std::isdigit(static_cast<unsigned char>(arg[1]))) continue;
+        if (!app.get_option_no_throw(arg.substr(0, arg.find('=')))) {
+          reason = "The following argument was not expected: " + arg;
+          break;
+        }
+      }
+    std::cerr << "fallens: " << reason << "\nRun '" << help << " --help' for the options.\n";
     return kExitUsage;
   }
   return -1;
 }
 
-void print_run_summary(const RunResult& r, double diameter, const std::string& output) {
+void print_run_summary(const RunResult& r, const Scene& scene, const std::string& output) {
+  const double diameter = scene.particles.diameter;
   const int64_t events = r.pair_collisions + r.wall_collisions + r.piston_collisions;
+  // A run stopped during the relaxation (a watchdog, a signal) never reached t = 0, where the
+  // measurements of the fall start: what they lack was not left out by the scene.
+  const bool before_fall = r.end_time < 0.0;
+  char stopped[96];
+  std::snprintf(stopped, sizeof stopped, "the run stopped at t = %.6g s, before t = 0", r.end_time);
   std::printf("\nstatus          %s%s%s\n", r.status.c_str(), r.message.empty() ? "" : ": ", r.message.c_str());
-  if (std::isfinite(r.v_rms_t0) && r.v_rms_relaxed != r.v_rms_t0)
+  if (before_fall)
+    std::printf("v_rms(t=0)      not reached (%s)\n", stopped);
+  else if (std::isfinite(r.v_rms_t0) && r.v_rms_relaxed != r.v_rms_t0)
     std::printf("v_rms(t=0)      %.4g m/s (rescaled from the relaxed %.4g m/s)\n", r.v_rms_t0, r.v_rms_relaxed);
   else
     std::printf("v_rms(t=0)      %.4g m/s\n", r.v_rms_t0);
@@ -151,7 +173,8 @@ void print_run_summary(const RunResult& r, double diameter, const std::string& o
     if (n > 0) std::printf("product law     prod Gamma_i / Gamma_0 - 1 = %+.3f (mean over %d times with >= 2 blocks, Eq. 9)\n", sum / n, n);
   }
   if (std::isfinite(r.energy_residual)) std::printf("energy residual %.3g\n", r.energy_residual);
-  else std::printf("energy residual not measured (the scene's measure block has no energy)\n");
+  else if (!scene.measure.energy.enabled) std::printf("energy residual not measured (the scene's measure block has no energy)\n");
+  else std::printf("energy residual not measured (%s)\n", before_fall ? stopped : "no energy sample was taken");
   std::printf("max overlap     %.3g d\nTC fraction     %.3g\n", r.max_overlap, r.tc_fraction);
   std::printf("events          %lld collisions (%lld shell crossings)\nwall time       %.3f s (%.3g events/s)\n",
               (long long)events, (long long)r.shell_crossings, r.wall_seconds,
@@ -232,7 +255,7 @@ int cmd_run(int argc, char** argv) {
     g_partial_output_set = 1;
   }
   write_run_file(output, result, scene_to_yaml(scene), run_file_info(scene, user ? user : "unknown"));
-  print_run_summary(result, scene.particles.diameter, output);
+  print_run_summary(result, scene, output);
   if (result.status == "interrupted") return exit_code_for_signal(g_run_signal);
   return result.status == "ok" ? kExitOk : kExitRunsFailed;
 }
@@ -242,6 +265,7 @@ int cmd_plan(int argc, char** argv) {
   std::string path;
   app.add_option("ensemble", path, "ensemble YAML file")->required();
   if (const int stop = parse_command_line(app, argc, argv, "fallens plan"); stop >= 0) return stop;
+  if (refused_under_mpirun("'fallens plan' is one process", "run it without mpirun")) return kExitUsage;
   std::cout << format_plan(load_ensemble_file(path));
   return kExitOk;
 }
@@ -270,6 +294,7 @@ int cmd_summary(int argc, char** argv) {
   app.add_option("file", path, "ensemble HDF5 file (written by mpirun ... fallens ENSEMBLE.yaml or fallens merge)")
       ->required();
   if (const int stop = parse_command_line(app, argc, argv, "fallens summary"); stop >= 0) return stop;
+  if (refused_under_mpirun("'fallens summary' is one process", "run it without mpirun")) return kExitUsage;
   if (!fs::exists(path)) throw std::invalid_argument("cannot open '" + path + "': No such file or directory");
   const h5::File file = h5::File::open_read(path);
   const h5::Group root = file.root();
@@ -280,7 +305,7 @@ int cmd_summary(int argc, char** argv) {
   // Only checkpoints in OUTPUT.d/ resume an ensemble: a merge lacking shards is completed by
   // merging again with them.
   const std::string incomplete =
-      root.has_attr("merged_files") ? ", incomplete (merge again with the missing shards)"
+      root.has_attr("merged_files") ? ", incomplete (merge again with every shard, each complete: resume one that is not with --resume --shard I/N)"
       : root.has_attr("shard")      ? ", incomplete (resume with --resume --shard " + root.attr_string("shard") + ")"
                                     : ", incomplete (resume with --resume)";
   std::cout << path << ": ensemble '" << root.attr_string("ensemble") << "', " << present << " of " << planned

@@ -268,7 +268,17 @@ WallFrictionMap read_wall(const Reader& r, const Fields& shared, const std::stri
   if (const Item* i = pick("strips")) add_strips(r, *i, base, w, bands);
   WallFrictionMap map(base);
   for (const auto& b : bands) map.add_band(b);
-  return canonical(map);
+  WallFrictionMap out = canonical(map);
+  // A band painted inside another cuts it in three, and the stored scene lists the pieces: a
+  // map within the bound as written could exceed it as stored, and its run not be rerun.
+  const auto values = out.values();
+  const auto pieces = std::count_if(values.begin(), values.end(), [&](const auto& c) { return !(c == base); });
+  if (pieces > kMaxBands) {
+    const Item* last = pick("strips") ? pick("strips") : pick("segments") ? pick("segments") : pick("random");
+    r.fail(*last, "paints " + std::to_string(pieces) + " bands on one wall once overlapping bands cut each other, more "
+                  "than the " + std::to_string(kMaxBands) + " a map may hold (a stored scene lists each piece)");
+  }
+  return out;
 }
 
 // ---- measurements ----

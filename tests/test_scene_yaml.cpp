@@ -562,6 +562,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ARelaxationOfAgesBeyondTheClock", "protocol: {t_relax: 2e4}\n",
                  "bad.yaml:1: protocol.t_relax: must be <= 1e4 s (the clock resolves t * 2.2e-16 s, which must "
                  "stay far below a dense pile's collision times), got 2e4"},
+        // 397 random patches and 3 strips inside them, 400 bands as written, 402 pieces as
+        // stored: the stored scene did not read back.
+        BadInput{"BandsThatCutEachOtherBeyondTheLimit",
+                 "particles: {count: 50}\nprotocol: {t_end: 0.01, t_relax: 0}\nwalls:\n"
+                 "  random: {amplitude: 0.5, correlation_length_d: 0.0328}\n  strips:\n"
+                 "    - {y_s_d: 4.01, width_d: 0.01, mu_w: 3}\n    - {y_s_d: 5.01, width_d: 0.01, mu_w: 3}\n"
+                 "    - {y_s_d: 6.01, width_d: 0.01, mu_w: 3}\n",
+                 "bad.yaml:5: walls.strips: paints 402 bands on one wall once overlapping bands cut each other, "
+                 "more than the 400 a map may hold (a stored scene lists each piece)"},
         BadInput{"DiameterBelowAMicron", "particles:\n  diameter: 1e-20\n",
                  "bad.yaml:2: particles.diameter: must be in [1e-6, 10] m (grains from a micron to "
                  "ten metres), got 1e-20"},

@@ -63,6 +63,10 @@ expect 2 "cannot write output '/nonexistent-dir/x.h5': directory '/nonexistent-d
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o small.h5 --seed 4
 printf 'particles: {count: 60}\nwidth_d: 6.06\nprotocol: {t_relax: 0.005, t_end: 0.01}\nmeasure: {top: {}}\n' > no-energy.yaml
 expect 0 "energy residual not measured (the scene's measure block has no energy)" -- "$FALLENS" run no-energy.yaml -o no-energy.h5
+# A run stopped in the relaxation says so, not that its scene left the energy out (exit 3).
+printf 'particles: {count: 60}\nprotocol: {t_relax: 0.005, t_end: 0.01}\nstability: {max_events: 200}\nmeasure: all\n' > limit.yaml
+expect 3 "energy residual not measured (the run stopped at t = -0.00" -- "$FALLENS" run limit.yaml -o limit.h5 -q
+grep -q "^v_rms(t=0)      not reached (the run stopped at t = -0.00" out.txt || fail "limit.yaml: $(cat out.txt)"
 h5dump -H small.h5 >/dev/null || fail "small.h5 unreadable"
 ls small.h5.partial-* 2>/dev/null && fail "a partial file was left behind"
 expect 0 "energy residual" -- "$FALLENS" run small.yaml -o again.h5 --seed 4 -q
@@ -134,6 +138,11 @@ got=$?
 set -e
 [ "$got" -eq 2 ] && [ ! -s rank1.txt ] || fail "rank 1 of 'mpirun fallens run': exit $got, said: $(cat rank1.txt)"
 expect 2 "'fallens merge' is one process, but mpirun started it 2 times: run it without mpirun" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" merge m.h5 small.h5
+expect 2 "'fallens plan' is one process, but mpirun started it 2 times: run it without mpirun" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" plan ens.yaml
+expect 2 "'fallens summary' is one process, but mpirun started it 2 times: run it without mpirun" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$FALLENS" summary m.h5
+# A misspelt option is named, not the file argument it leaves missing.
+expect 2 "The following argument was not expected: --verison" -- "$FALLENS" --verison
+expect 2 "The following argument was not expected: --quiet=1" -- "$FALLENS" plan --quiet=1
 # An MPI that grants no threads (MPI_THREAD_SINGLE) is refused before any run, not raced.
 expect 2 "this MPI library gives thread level 0, below MPI_THREAD_FUNNELED (1), which fallens needs: rank 0 simulates in a thread beside its MPI loop" -- env LD_PRELOAD="$THREAD_SINGLE" "$FALLENS" ens.yaml -o single.h5
 [ ! -e single.h5 ] && [ ! -e single.h5.d ] || fail "a refused MPI left output behind"

@@ -347,7 +347,7 @@ $(tail -n +2 sum.out)
 $(sed '$d' n1.out)"
 "$FALLENS" summary half.h5 >half-sum.out 2>&1 || fail "summary of half.h5 exit $?"
 # Only checkpoints resume an ensemble: a merge lacking shards is told to take them.
-[[ "$(head -n 1 half-sum.out)" == *", incomplete (merge again with the missing shards)" ]] || fail "incomplete merge header: $(head -n 1 half-sum.out)"
+[[ "$(head -n 1 half-sum.out)" == *", incomplete (merge again with every shard, each complete: resume one that is not with --resume --shard I/N)" ]] || fail "incomplete merge header: $(head -n 1 half-sum.out)"
 set +e
 out=$("$FALLENS" summary missing.h5 2>&1)
 code=$?
