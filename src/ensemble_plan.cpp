@@ -36,7 +36,8 @@ constexpr std::string_view kSweepKeys[] = {"key", "values", "labels"};
 constexpr std::string_view kTargetKeys[] = {"quantity", "value"};
 
 // Beyond this an ensemble is a typo (a product over long lists), and expanding it would take
-// minutes before anything runs.
+// minutes before anything runs: 10^4 seeds of the paper's scene expand in 1.4 s and 43 MB here
+// (session 19), so the bound costs about 2.5 minutes and 4 GB on every rank.
 constexpr int64_t kMaxRuns = 1'000'000;
 
 // One key set to a value from the ensemble file. The node itself is found again in each fresh
@@ -318,27 +319,34 @@ class Expander {
  public:
   explicit Expander(const Expansion& e) : e_(e) {}
 
-  // The validated scene of one run. `context` goes into every error it raises.
-  Scene scene(const std::vector<size_t>& at, std::optional<uint64_t> seed,
-              const std::string& context) const {
-    YAML::Node ensemble = YAML::Load(e_.text);  // both texts parsed once already
-    YAML::Node root = e_.inline_scene ? locate(ensemble, {"scene"}) : YAML::Load(e_.base_text);
+  // One point's scene document, every setting but the seed applied. Its seeds differ only in
+  // protocol.seed, so each point's texts are parsed once, not once per run: parsing was most
+  // of the time an ensemble of 10^4 seeds took to expand.
+  struct PointDocument {
+    YAML::Node ensemble, root;  // root: the scene, inside `ensemble` for an inline one
+    std::vector<Substitution> substitutions;
+  };
+
+  // `context` (the point's first run) goes into every error it raises.
+  PointDocument point(const std::vector<size_t>& at, const std::string& context) const {
+    PointDocument doc;
+    doc.ensemble = YAML::Load(e_.text);  // both texts parsed once already
+    doc.root = e_.inline_scene ? locate(doc.ensemble, {"scene"}) : YAML::Load(e_.base_text);
     detail::Sources sources{e_.base_file, "scene", {}, context};
     const auto apply = [&](const Setting& s, const YAML::Node& value) {
       const Substitution where{s.key, e_.source, s.line, s.key_line};
-      detail::set_scene_value(root, where, value);
+      detail::set_scene_value(doc.root, where, value);
       sources.substitutions.push_back(where);
     };
-    for (const auto& s : e_.set) apply(s, locate(ensemble, s.locate));
+    for (const auto& s : e_.set) apply(s, locate(doc.ensemble, s.locate));
     const Dimension* aspect = nullptr;
     for (size_t k = 0; k < e_.dims.size(); ++k) {
       if (e_.dims[k].key == "aspect_ratio") aspect = &e_.dims[k];
-      else apply(e_.dims[k].values[at[k]], locate(ensemble, e_.dims[k].values[at[k]].locate));
+      else apply(e_.dims[k].values[at[k]], locate(doc.ensemble, e_.dims[k].values[at[k]].locate));
     }
-    if (seed) apply({"protocol.seed", e_.seeds_line, e_.seeds_line, {}}, YAML::Node(*seed));
     if (aspect) {
       const size_t j = at[0];  // aspect_ratio is always the first dimension
-      const Scene geometry = detail::parse_scene_geometry(root, sources);
+      const Scene geometry = detail::parse_scene_geometry(doc.root, sources);
       const double target = aspect->aspect[j];
       const int line = aspect->aspect_lines[j];  // the derived key is written nowhere else
       if (aspect->at == AspectAt::kFixedWidth) {
@@ -353,18 +361,33 @@ class Expander {
         apply({"particles.count", line, line, {}}, YAML::Node(geometry.particles.count));
       }
     }
-    return detail::parse_scene_node(root, sources);
+    doc.substitutions = std::move(sources.substitutions);
+    return doc;
+  }
+
+  // The validated scene of one run of the point: its seed set (none: the base scene's).
+  // `context` goes into every error it raises.
+  Scene scene(PointDocument& doc, std::optional<uint64_t> seed, const std::string& context) const {
+    detail::Sources sources{e_.base_file, "scene", doc.substitutions, context};
+    if (seed) {
+      const Substitution where{"protocol.seed", e_.source, e_.seeds_line, e_.seeds_line};
+      detail::set_scene_value(doc.root, where, YAML::Node(*seed));
+      sources.substitutions.push_back(where);
+    }
+    return detail::parse_scene_node(doc.root, sources);
   }
 
  private:
   const Expansion& e_;
 };
 
+// The hash of FALLENS_VERSION "\n" yaml_text, then "\n---\n" scene_yaml for each run, taken piece
+// by piece: the whole text of 10^4 runs would be 30 MB.
 std::string fingerprint_of(const EnsemblePlan& plan) {
-  std::string what = std::string(FALLENS_VERSION) + "\n" + plan.yaml_text;
-  for (const PlannedRun& run : plan.runs) what += "\n---\n" + run.scene_yaml;
+  uint64_t h = stable_hash64(plan.yaml_text, stable_hash64(FALLENS_VERSION "\n"));
+  for (const PlannedRun& run : plan.runs) h = stable_hash64(run.scene_yaml, stable_hash64("\n---\n", h));
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016" PRIx64, stable_hash64(what));
+  std::snprintf(hex, sizeof hex, "%016" PRIx64, h);
   return std::string(hex) + ":" + std::to_string(plan.runs.size());
 }
 
@@ -509,6 +532,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
     std::vector<std::pair<std::string, std::string>> values;
     for (size_t k = 0; k < e.dims.size(); ++k) values.emplace_back(e.dims[k].key, e.dims[k].texts[at[k]]);
     const PointLabel label = point_label(e.dims, at);
+    std::optional<Expander::PointDocument> doc;
     for (int64_t s = 0; s < plan.seeds_per_point; ++s) {
       PlannedRun run;
       run.index = point * plan.seeds_per_point + s;
@@ -519,7 +543,8 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       // The label needs the seed, which an unseeded ensemble only knows from the scene.
       const std::string context = " (run " + std::to_string(run.index) + ": " + label.shown +
                                   (seed ? "seed=" + std::to_string(*seed) : "base seed") + ")";
-      run.scene = expand.scene(at, seed, context);
+      if (!doc) doc = expand.point(at, context);
+      run.scene = expand.scene(*doc, seed, context);
       run.seed = run.scene.protocol.seed;
       run.label = label.text + "seed=" + std::to_string(run.seed);
       run.scene_yaml = scene_to_yaml(run.scene);

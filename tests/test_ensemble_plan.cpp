@@ -158,6 +158,26 @@ TEST(EnsemblePlan, SeedsReachTheRandomWalls) {
   EXPECT_NE(a[0].mu, b[0].mu);
 }
 
+// A point's scene document is built once and each seed set into it in turn: a run's scene must
+// be the one a plan of its seed alone gives, whatever seeds came before it.
+TEST(EnsemblePlan, ARunsSceneIsTheSameWhateverSeedsComeBeforeIt) {
+  const std::string body = kTiny +
+                           "  walls: {random: {amplitude: 0.5, correlation_length_d: 3}}\n"
+                           "aspect_ratio: {values: [1, 2], at: fixed_count}\n"
+                           "sweep: [{key: contacts.mu_w, values: [0.5, 1.0]}]\n";
+  const std::vector<uint64_t> seeds{5, 9, 13};
+  const EnsemblePlan plan = plan_of(body + "seeds: [5, 9, 13]\n");
+  ASSERT_EQ(plan.runs.size(), 12u);
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    const EnsemblePlan alone = plan_of(body + "seeds: [" + std::to_string(seeds[k]) + "]\n");
+    ASSERT_EQ(alone.runs.size(), 4u);
+    for (size_t p = 0; p < 4; ++p) {
+      EXPECT_EQ(plan.runs[p * 3 + k].scene_yaml, alone.runs[p].scene_yaml) << "point " << p << ", seed " << seeds[k];
+      EXPECT_EQ(plan.runs[p * 3 + k].seed, seeds[k]);
+    }
+  }
+}
+
 TEST(EnsemblePlan, SetChangesTheBaseAndReplacesOtherSpellings) {
   const EnsemblePlan plan = plan_of(
       "scene: {width: 0.05, particles: {count: 100}}\n"
@@ -565,6 +585,7 @@ TEST(StableHash, MatchesTheFnv1a64TestVectors) {
   EXPECT_EQ(stable_hash64("a"), 0xaf63dc4c8601ec8cULL);
   EXPECT_EQ(stable_hash64("foobar"), 0x85944171f73967e8ULL);
   EXPECT_EQ(stable_hash64(std::string_view("\0", 1)), 0xaf63bd4c8601b7dfULL);
+  EXPECT_EQ(stable_hash64("bar", stable_hash64("foo")), stable_hash64("foobar"));  // in pieces
 }
 
 TEST(EnsemblePlan, FingerprintCoversVersionEnsembleTextAndEveryRunsScene) {

@@ -7,9 +7,11 @@
 
 namespace fallens {
 
-// FNV-1a, 64 bits (offset basis 14695981039346656037, prime 1099511628211).
-[[nodiscard]] constexpr uint64_t stable_hash64(std::string_view bytes) {
-  uint64_t h = 14695981039346656037ULL;
+inline constexpr uint64_t kStableHashStart = 14695981039346656037ULL;  // FNV-1a's offset basis
+
+// FNV-1a, 64 bits (prime 1099511628211). It runs byte by byte, so a text given in pieces hashes
+// as the whole: stable_hash64(b, stable_hash64(a)) == stable_hash64(a + b).
+[[nodiscard]] constexpr uint64_t stable_hash64(std::string_view bytes, uint64_t h = kStableHashStart) {
   for (const char c : bytes) {
     h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ULL;
