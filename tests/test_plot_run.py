@@ -43,6 +43,18 @@ def plot(*args):
                           timeout=120)
 
 
+def copy_group(src, dst):
+    """src's attributes, datasets and subgroups into the group dst, value by value (h5py's
+    Group.copy, HDF5's H5Ocopy, crashes on these files with Debian's HDF5 1.10)."""
+    dst.attrs.update(src.attrs)
+    for name, obj in src.items():
+        if isinstance(obj, h5py.Group):
+            copy_group(obj, dst.create_group(name))
+        else:
+            dst[name] = obj[()]
+            dst[name].attrs.update(obj.attrs)
+
+
 class RunFiles(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -121,6 +133,54 @@ class RunFiles(unittest.TestCase):
             del f["run/cracks/mass_below"]
         run_old, _ = fallens_h5.read_run_file(old)
         self.assertTrue(all(np.isnan(c["mass_below"]) for c in run_old["cracks"]))
+
+
+    def test_fallens_h5_tells_no_cracks_from_not_measured(self):
+        # The writer leaves cracks/ out when a run found none: [] if the crack analysis ran (its
+        # blocks/ is there), None if it did not (not asked for, or stopped before t = 0).
+        sys.path.insert(0, os.path.dirname(os.path.abspath(PLOTTER)))
+        import fallens_h5
+        path = os.path.join(self.tmp.name, "no-cracks.h5")
+        for removed, expected in ((["cracks"], []), (["cracks", "blocks"], None)):
+            shutil.copy(self.full, path)
+            with h5py.File(path, "r+") as f:
+                for name in removed:
+                    del f["run/" + name]
+            run, _ = fallens_h5.read_run_file(path)
+            self.assertEqual(run["cracks"], expected, removed)
+
+    def test_draws_the_run_of_a_checkpoint(self):
+        # An ensemble's checkpoint (OUTPUT.h5.d/run-NNNNNN.h5): one run under /runs, no /summary
+        # and no /parameters. plot_run.py draws it, the diameter, gravity and box width taken
+        # from the run's scene.
+        sys.path.insert(0, os.path.dirname(os.path.abspath(PLOTTER)))
+        import fallens_h5
+        checkpoint = os.path.join(self.tmp.name, "run-000003.h5")
+        with h5py.File(self.full, "r") as src, h5py.File(checkpoint, "w") as f:
+            copy_group(src["run"], f.create_group("runs").create_group("000003"))
+            run = f["runs/000003"]
+            run.attrs.update(index=3, point=0, seed=14, label="seed=14")
+            del run["scene"]
+            run["scene"] = ("name: \"sample\"\nparticles:\n  diameter: 0.0015\n  density: 2700\n"
+                            "width: 0.0303\ngravity: 9.81\nmeasure:\n  top: {dt: 5.0e-04}\n")
+        run, params = fallens_h5.read_run_file(checkpoint)
+        self.assertEqual(params, {"diameter": 0.0015, "gravity": 9.81, "width": 0.0303})
+        self.assertEqual(run["attrs"]["seed"], 14)
+        out = os.path.join(self.tmp.name, "checkpoint-figures")
+        r = plot(checkpoint, "-o", out)
+        self.assertEqual((r.returncode, r.stderr), (0, ""))
+        self.assertEqual(r.stdout.split(), [os.path.join(out, n) for n in FIGURES])
+        # Two runs and no /summary is not a checkpoint: the message says what the file is.
+        two = os.path.join(self.tmp.name, "two-runs.h5")
+        with h5py.File(checkpoint, "r") as src, h5py.File(two, "w") as f:
+            copy_group(src["runs"], f.create_group("runs"))
+            copy_group(src["runs/000003"], f["runs"].create_group("000004"))
+        r = plot(two)
+        self.assertEqual(r.returncode, 2)
+        self.assertEqual(r.stderr.splitlines(),
+                         [f"plot_run.py: {two} is an ensemble file (/runs) of 2 runs without a "
+                          f"/summary: tools/plot_run.py draws a run file or a checkpoint (one run "
+                          f"under /runs), tools/plot_ensemble.py an ensemble file's /summary"])
 
     def test_h5md_structure(self):
         with h5py.File(self.full, "r") as f:

@@ -10,6 +10,7 @@ say so when the figures are skipped; a point with a single run (NaN standard err
 writes the run files; the ensemble files are small synthetic ones with the groups the tools look
 at. Exit status 77 (ctest: skipped) if h5py, numpy or matplotlib is missing.
 """
+import json
 import os
 import subprocess
 import sys
@@ -104,6 +105,53 @@ def write_cracks(path, runs):
             g["predicted_stable"] = np.array([c[2] < 0.5 for c in cs], np.int64)
             g["series_start"] = np.arange(0, 2 * len(cs) + 1, 2, dtype=np.int64)
             g["series_width"] = np.full(2 * len(cs), 1e-4)
+
+
+def copy_group(src, dst):
+    """src's attributes, datasets and subgroups into the group dst, value by value (h5py's
+    Group.copy, HDF5's H5Ocopy, crashes on these files with Debian's HDF5 1.10)."""
+    dst.attrs.update(src.attrs)
+    for name, obj in src.items():
+        if isinstance(obj, h5py.Group):
+            copy_group(obj, dst.create_group(name))
+        else:
+            dst[name] = obj[()]
+            dst[name].attrs.update(obj.attrs)
+
+
+# A run's scene as fallens stores it (scene_to_yaml's canonical form), asking for cracks.
+CANONICAL_SCENE = ("name: \"sample\"\nparticles:\n  diameter: 0.0015\n  density: 2700\n"
+                   "  layers: 20\nwidth: 0.0303\ngravity: 9.81\nmeasure:\n  top: {dt: 5.0e-04}\n"
+                   "  cracks: {dt: 0.001, bin_height_d: 1, bond_gap_d: 0.2, min_gap_d: 1}\n")
+
+
+def without_cracks(run):
+    """A run group as fallens writes a run whose scene asked for cracks and which found none: no
+    cracks/ group (the writer leaves it out), the canonical scene, and a top/v_cm as long as
+    top/t (the sample's is empty)."""
+    del run["cracks"]
+    del run["scene"]
+    run["scene"] = CANONICAL_SCENE
+    del run["top/v_cm"]
+    run["top/v_cm"] = -9.81 * run["top/t"][()]
+
+
+def write_crackless_ensemble(path, run_file, runs=2):
+    """An ensemble file as validation_report.py reads it: `runs` ok runs at one point, each the
+    sample run of run_file without cracks, and the /ensemble and /summary entries it reads."""
+    with h5py.File(run_file, "r") as src, h5py.File(path, "w") as f:
+        f.attrs["creator"] = "fallens"
+        g = f.create_group("runs")
+        for i in range(runs):
+            copy_group(src["run"], g.create_group(f"{i:06d}"))
+            g[f"{i:06d}"].attrs.update(point=0, seed=i + 1)
+            without_cracks(g[f"{i:06d}"])
+        f["ensemble/point_labels"] = "base\n"
+        s = f.create_group("summary")
+        s.attrs.update(runs=runs, failed_runs=0, point_count=1, aspect_fit_valid=0,
+                       aspect_fit_K_mu_w=float("nan"), aspect_fit_K_mu_w_stderr=float("nan"))
+        s.create_group("points/0000").attrs.update(psd_alpha=1.5, psd_alpha_stderr=0.1,
+                                                   psd_alpha_valid=1)
 
 
 class Tools(unittest.TestCase):
@@ -332,6 +380,17 @@ class Tools(unittest.TestCase):
         self.assertIn("Compare the per-run data of two fallens HDF5 files.", r.stdout)
         self.assertIn("Exit status: 0 identical", r.stdout)
 
+
+    def test_compare_runs_help_names_what_timing_holds(self):
+        # The help names the timing/ attributes fallens writes, and only those.
+        r = tool("compare_runs.py", "--help")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        help_text = " ".join(r.stdout.split())
+        self.assertIn("inside a subgroup named `timing` (wall_seconds, cpu_seconds:", help_text)
+        self.assertNotIn("host", help_text)
+        with h5py.File(self.run_file, "r") as f:
+            self.assertEqual(set(f["run/timing"].attrs), {"wall_seconds", "cpu_seconds"})
+
     # plot_tc_study.py
     def test_plot_tc_study_bad_input(self):
         header_only = os.path.join(self.d, "header.csv")
@@ -421,6 +480,56 @@ class Tools(unittest.TestCase):
                          (4, 1, 2))
         self.assertAlmostEqual(lasting["below_half_z"], 0.5 / 0.75 ** 0.5, places=15)
         self.assertEqual(lasting["heights"], [0.2, 0.3, 0.8])
+
+    def test_validation_report_without_cracks(self):
+        # Ensembles and seed runs with no crack at all: the figures of cracks are NaN, not a
+        # traceback (np.percentile of nothing), and numpy warns of no empty mean.
+        names = ("duran1996-aspect-ratio.h5", "engraved-strip.h5", "wall-roughness.h5")
+        d = os.path.join(self.d, "report-no-cracks")
+        os.makedirs(d)
+        for n in names:
+            write_crackless_ensemble(os.path.join(d, n), self.run_file)
+        out = os.path.join(self.d, "report-no-cracks.json")
+        r = tool("validation_report.py", d, "--json", out)
+        self.assertEqual((r.returncode, r.stderr), (0, ""))
+        with open(out) as f:
+            R = json.load(f)
+        self.assertEqual((R["cracks"]["cracks"], R["cracks"]["runs_with_crack"]), (0, 0))
+        shape = R["cracks"]["shape"]
+        self.assertEqual((shape["cracks"], shape["closed"]), (0, 0))
+        for v in (shape["width_median_d"], *shape["width_10_90_d"], shape["lifetime_median_ms"],
+                  *shape["lifetime_quartiles_ms"], shape["close_within_3ms"],
+                  shape["last_5ms_or_more"], R["strip"]["fall"]["t_first_median"]):
+            self.assertTrue(np.isnan(v), shape)
+        # A seed run without cracks as well.
+        seed1 = os.path.join(d, "seed1.h5")
+        with h5py.File(self.run_file, "r") as src, h5py.File(seed1, "w") as f:
+            copy_group(src["run"], f.create_group("run"))
+            without_cracks(f["run"])
+        r = tool("validation_report.py", d, "--json", out)
+        self.assertEqual((r.returncode, r.stderr), (0, ""))
+        with open(out) as f:
+            seeds = json.load(f)["seeds"]
+        self.assertEqual((seeds["runs"], seeds["shape"]["cracks"]), (1, 0))
+        self.assertTrue(np.isnan(seeds["shape"]["width_median_d"]))
+        # A single run that did not end ok (interrupted, failed) is refused, naming the file and
+        # its status, as a failed ensemble file is; --json is not written.
+        os.remove(out)
+        for name in ("seed2.h5", "paper.h5", "norescale.h5"):
+            bad = os.path.join(d, name)
+            with open(self.failed_run, "rb") as src, open(bad, "wb") as dst:
+                dst.write(src.read())
+            self.assertError(tool("validation_report.py", d, "--json", out),
+                             f"validation_report.py: {bad}: the run did not end ok: "
+                             f"event_limit: reached max_events = 50")
+            self.assertFalse(os.path.exists(out))
+            os.remove(bad)
+        # ... and so is a seed file that is not a run file.
+        bad = os.path.join(d, "seed3.h5")
+        write_ensemble(bad, 1, 0)
+        self.assertError(tool("validation_report.py", d),
+                         f"validation_report.py: {bad} is not a fallens run file (/run)")
+        os.remove(bad)
 
     def test_validation_report_without_h5py(self):
         r = tool("validation_report.py", self.d, pythonpath=os.path.join(self.d, "no-h5py"))

@@ -5,7 +5,7 @@
 
 Compares every group, dataset and attribute under /runs/* of two ensemble files (both must
 hold the same set of run groups), or under /run of two `fallens run` files, skipping anything
-inside a subgroup named `timing` (wall time, CPU seconds, host: they differ from run to run).
+inside a subgroup named `timing` (wall_seconds, cpu_seconds: they differ from run to run).
 /summary, /h5md and root attributes are not per-run data and are not compared (a run file's
 /particles and /observables are links to its /run). Numbers and strings must be exactly equal; NaN equals
 NaN. Each difference is printed as `RUN  OBJECT  REASON`.

@@ -1,12 +1,14 @@
 """Readers for fallens HDF5 files (layout: README.md, "HDF5 layout"), shared by the python tools.
 
     import fallens_h5
-    run, params = fallens_h5.read_run_file("run.h5")     # a single-run file
+    run, params = fallens_h5.read_run_file("run.h5")     # a single-run file, or a checkpoint
     run = fallens_h5.read_run(h5file["runs/000003"])     # one run of an ensemble file
 
 A run is a dict: "attrs" (status, counters, fall_* fit values), "scene" (YAML text), "timing",
 and one entry per measurement (packing, pressure, top, blocks, energy: dicts of numpy arrays and
-scalars; cracks: a list of dicts; snapshots: a dict), None where the scene did not ask for it.
+scalars; cracks: a list of dicts, [] if the crack analysis ran, as its blocks/ says, and found
+none; snapshots: a dict), None where the scene did not ask for it or the run stopped before it
+was measured.
 
 Needs h5py and numpy (Debian: python3-h5py, which belongs to /usr/bin/python3).
 """
@@ -140,24 +142,53 @@ def read_cracks(group):
     return cracks
 
 
+def scene_number(scene, key):
+    """The number of the first `key: NUMBER` of a scene's YAML text (diameter, gravity, width),
+    in block or flow form, or None."""
+    m = re.search(r"(?:^|[\s{,])%s\s*:\s*([-+0-9.eE]+)\s*(?:[,}#]|$)" % re.escape(key), scene, re.M)
+    try:
+        return float(m.group(1)) if m else None
+    except ValueError:
+        return None
+
+
 def read_run(group):
     """One run group (/run of a run file, /runs/NNNNNN of an ensemble file) as a dict."""
     run = {"attrs": attrs(group), "scene": text(group["scene"][()]),
            "timing": attrs(group["timing"])}
     for name in PLAIN_PARTS:
         run[name] = read_group(group[name]) if name in group else None
-    run["cracks"] = read_cracks(group["cracks"]) if "cracks" in group else None
+    # fallens writes no cracks/ for a run that found none; blocks/, which the crack analysis
+    # writes at every step from t = 0, tells a run that looked from one that did not.
+    run["cracks"] = (read_cracks(group["cracks"]) if "cracks" in group
+                     else [] if run["blocks"] is not None else None)
     run["snapshots"] = read_group(group["snapshots"]) if "snapshots" in group else None
     return run
 
 
 def read_run_file(path):
     """(run, parameters) of a single-run file: parameters holds diameter and gravity, and the box
-    edges as width and height."""
+    edges as width and height. An ensemble's checkpoint (OUTPUT.h5.d/run-NNNNNN.h5: one run
+    under /runs, no /summary) reads as its run; it has no /parameters nor box, so diameter,
+    gravity and width come from the run's scene."""
     with open_file(path) as f:
         if kind(f) == "ensemble":
-            raise WrongFile(f"{path} is an ensemble file (/runs), not a run file (/run): draw it "
-                            f"with tools/plot_ensemble.py")
+            runs = [g for g in f["runs"].values() if isinstance(g, h5py.Group)]
+            if "summary" in f or len(runs) != 1:
+                if "summary" not in f and runs:
+                    raise WrongFile(f"{path} is an ensemble file (/runs) of {len(runs)} runs "
+                                    f"without a /summary: tools/plot_run.py draws a run file or "
+                                    f"a checkpoint (one run under /runs), tools/plot_ensemble.py "
+                                    f"an ensemble file's /summary")
+                raise WrongFile(f"{path} is an ensemble file (/runs), not a run file (/run): "
+                                f"draw it with tools/plot_ensemble.py")
+            run = read_run(runs[0])
+            params = {}
+            for key in ("diameter", "gravity", "width"):
+                value = scene_number(run["scene"], key)
+                if value is not None:
+                    params[key] = value
+            return run, params
         if kind(f) != "run":
             raise WrongFile(f"{path} is not a fallens run file: it has no /run group")
         run = read_run(f["run"])

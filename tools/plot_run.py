@@ -3,6 +3,9 @@
 
     tools/plot_run.py RUN.h5 [-o OUTDIR]
 
+RUN.h5 is a `fallens run` file (/run) or an ensemble's checkpoint of one run
+(OUTPUT.h5.d/run-NNNNNN.h5: one group under /runs, no /summary), whose particle diameter,
+gravity and box width are read from the run's scene.
 Writes to OUTDIR (default: the directory of RUN.h5), each only if the run holds its data:
   fig3_snapshots.png  the pile at the snapshot times, one panel per time (paper Fig. 3)
   fig4_packing.png    packing fraction against height at the profile times (Fig. 4)
@@ -11,8 +14,8 @@ Writes to OUTDIR (default: the directory of RUN.h5), each only if the run holds 
                       h_top(0) - Gamma g t^2 / 2 with the fitted Gamma (Fig. 6)
 Prints the path of each figure written and why any was skipped.
 
-Exit status: 0 done (also if figures were skipped), 2 unreadable file, not a run file,
-unwritable OUTDIR or bad usage.
+Exit status: 0 done (also if figures were skipped), 2 unreadable file, not a run file nor a
+checkpoint, unwritable OUTDIR or bad usage.
 Needs h5py and matplotlib: run it with /usr/bin/python3 (Debian python3-h5py,
 python3-matplotlib). Importable: the fig_* functions take the dicts of fallens_h5.read_run, so
 an ensemble plotter can draw one run of /runs/NNNNNN with them.

@@ -8,8 +8,10 @@ DIR holds duran1996-aspect-ratio.h5, engraved-strip.h5 and wall-roughness.h5 (as
 docs/validation.md was run, paper.h5 (the paper scene, seed 1), seed1.h5 ... seed16.h5 (its
 seeds 1-16) and norescale.h5 (seed 1 without the rescale at t = 0); blocks for files that are
 absent are left out. Prints the measured figures as one JSON document, an entry per claim;
---json also writes it to a file, for tests and the docs. Exit status: 0 done, 2 a missing,
-unreadable or failed ensemble file, an unwritable --json, or bad usage.
+--json also writes it to a file, for tests and the docs. A figure of no data (a median of no
+cracks, when no run had one) is NaN. Exit status: 0 done, 2 a missing, unreadable or failed
+ensemble file, a paper, seed or norescale file that is not a run file or whose run did not end
+ok, an unwritable --json, or bad usage.
 """
 import argparse
 import glob
@@ -62,9 +64,26 @@ def mean_se(v):
     return float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan, len(v)
 
 
+def median(v):
+    """The median of v; NaN (and no numpy warning) if v is empty."""
+    return float(np.median(v)) if len(v) else math.nan
+
+
+def percentiles(v, q):
+    """np.percentile of v at each of q; NaNs if v is empty."""
+    return [float(x) for x in np.percentile(v, q)] if len(v) else [math.nan] * len(q)
+
+
+def fraction(mask):
+    """The share of True in mask; NaN if it is empty."""
+    return float(np.mean(mask)) if len(mask) else math.nan
+
+
 def scene_value(g, key):
     """A top-level number of the run's canonical scene (diameter, gravity)."""
     m = re.search(r"^\s*%s:\s*([-+0-9.eE]+)" % key, s(g["scene"][()]), re.M)
+    if m is None:
+        raise KeyError("%s: its scene has no %s" % (g.name, key))
     return float(m.group(1))
 
 
@@ -138,14 +157,14 @@ def crack_shape(groups):
                 life.append((c["t_close"] - c["t_open"]) * 1e3)
     life, eps = np.array(life), 1e-9
     return dict(cracks=len(mean_w), open_at_end=still_open, closed=len(life),
-                width_median_d=float(np.median(mean_w)),
-                width_10_90_d=[float(x) for x in np.percentile(mean_w, [10, 90])],
+                width_median_d=median(mean_w),
+                width_10_90_d=percentiles(mean_w, [10, 90]),
                 largest_sample_d=max(largest, default=math.nan),
                 cracks_with_sample_over_1d=sum(x > 1 for x in largest),
-                lifetime_median_ms=float(np.median(life)),
-                lifetime_quartiles_ms=[float(x) for x in np.percentile(life, [25, 75])],
-                close_within_3ms=float((life <= 3 + eps).mean()),
-                last_5ms_or_more=float((life >= 5 - eps).mean()))
+                lifetime_median_ms=median(life),
+                lifetime_quartiles_ms=percentiles(life, [25, 75]),
+                close_within_3ms=fraction(life <= 3 + eps),
+                last_5ms_or_more=fraction(life >= 5 - eps))
 
 
 def wide_cracks(groups, width_d=1.0, analyses=2):
@@ -288,7 +307,7 @@ def fall_at_first_crack(gs):
         t1.append(c["t_open"])
         cm.append((hc[0] - np.interp(c["t_open"], tt, hc)) / h0)
         bottom.append((hb[0] - np.interp(c["t_open"], tt, hb)) / h0)
-    return dict(t_first_median=float(np.median(t1)), cm_fall_h0=mean_se(cm), bottom_fall_h0=mean_se(bottom))
+    return dict(t_first_median=median(t1), cm_fall_h0=mean_se(cm), bottom_fall_h0=mean_se(bottom))
 
 
 def claim_strip(f):
@@ -386,6 +405,35 @@ def seed_runs(paths):
             f.close()
 
 
+def refuse_run_file(path):
+    """Why the single-run file path (paper, seed, norescale) cannot be read, or None."""
+    try:
+        with fallens_h5.open_file(path) as f:
+            if fallens_h5.kind(f) != "run":
+                return "%s is not a fallens run file (/run)" % path
+            a = f["run"].attrs
+            status = s(a.get("status", "no status"))
+            if status != "ok":
+                message = s(a.get("message", "")).strip()
+                why = status + (": " + message if message else "")
+                return "%s: the run did not end ok: %s" % (path, why.splitlines()[0])
+    except OSError as e:
+        return "cannot read %s: %s" % (path, e)
+    return None
+
+
+def seed_files(d):
+    """seed1.h5, seed2.h5 ... of d, in seed order."""
+    return sorted(glob.glob(os.path.join(d, "seed[0-9]*.h5")),
+                  key=lambda p: int(re.sub(r"\D", "", os.path.basename(p))))
+
+
+def run_files(d):
+    """The single-run files of d that are there: paper.h5, the seeds, norescale.h5."""
+    return [p for p in [os.path.join(d, "paper.h5"), *seed_files(d), os.path.join(d, "norescale.h5")]
+            if os.path.isfile(p)]
+
+
 def report(d):
     R = {}
     files = {n[:-3]: fallens_h5.open_file(os.path.join(d, n)) for n in ENSEMBLES}
@@ -404,7 +452,7 @@ def report(d):
             f.close()
     if os.path.isfile(os.path.join(d, "paper.h5")):
         R["paper"] = paper_run(os.path.join(d, "paper.h5"))
-    seeds = sorted(glob.glob(os.path.join(d, "seed[0-9]*.h5")), key=lambda p: int(re.sub(r"\D", "", os.path.basename(p))))
+    seeds = seed_files(d)
     if seeds:
         R["seeds"] = seed_runs(seeds)
     if os.path.isfile(os.path.join(d, "norescale.h5")):
@@ -436,6 +484,10 @@ def main():
                     return fail("%s has no run that ended ok" % path)
         except OSError as e:
             return fail("cannot read %s: %s" % (path, e))
+    for path in run_files(a.dir):
+        why = refuse_run_file(path)
+        if why:
+            return fail(why)
     try:
         R = report(a.dir)
     except (OSError, KeyError) as e:   # a file of another ensemble, without the measurements
