@@ -327,8 +327,10 @@ class Expander {
     std::vector<Substitution> substitutions;
   };
 
-  // `context` (the point's first run) goes into every error it raises.
-  PointDocument point(const std::vector<size_t>& at, const std::string& context) const {
+  // `seed` is the point's first run's (none: the base scene's), set before the aspect ratio is
+  // derived, in the order the README gives; `context` (that run) goes into every error raised.
+  PointDocument point(const std::vector<size_t>& at, std::optional<uint64_t> seed,
+                      const std::string& context) const {
     PointDocument doc;
     doc.ensemble = YAML::Load(e_.text);  // both texts parsed once already
     doc.root = e_.inline_scene ? locate(doc.ensemble, {"scene"}) : YAML::Load(e_.base_text);
@@ -344,6 +346,7 @@ class Expander {
       if (e_.dims[k].key == "aspect_ratio") aspect = &e_.dims[k];
       else apply(e_.dims[k].values[at[k]], locate(doc.ensemble, e_.dims[k].values[at[k]].locate));
     }
+    if (seed) apply({"protocol.seed", e_.seeds_line, e_.seeds_line, {}}, YAML::Node(*seed));
     if (aspect) {
       const size_t j = at[0];  // aspect_ratio is always the first dimension
       const Scene geometry = detail::parse_scene_geometry(doc.root, sources);
@@ -365,16 +368,13 @@ class Expander {
     return doc;
   }
 
-  // The validated scene of one run of the point: its seed set (none: the base scene's).
-  // `context` goes into every error it raises.
+  // The validated scene of one run of the point: its seed set in place of the one before (the
+  // seed's substitution is already among the point's). `context` goes into every error raised.
   Scene scene(PointDocument& doc, std::optional<uint64_t> seed, const std::string& context) const {
-    detail::Sources sources{e_.base_file, "scene", doc.substitutions, context};
-    if (seed) {
-      const Substitution where{"protocol.seed", e_.source, e_.seeds_line, e_.seeds_line};
-      detail::set_scene_value(doc.root, where, YAML::Node(*seed));
-      sources.substitutions.push_back(where);
-    }
-    return detail::parse_scene_node(doc.root, sources);
+    if (seed)
+      detail::set_scene_value(doc.root, {"protocol.seed", e_.source, e_.seeds_line, e_.seeds_line},
+                              YAML::Node(*seed));
+    return detail::parse_scene_node(doc.root, {e_.base_file, "scene", doc.substitutions, context});
   }
 
  private:
@@ -543,7 +543,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       // The label needs the seed, which an unseeded ensemble only knows from the scene.
       const std::string context = " (run " + std::to_string(run.index) + ": " + label.shown +
                                   (seed ? "seed=" + std::to_string(*seed) : "base seed") + ")";
-      if (!doc) doc = expand.point(at, context);
+      if (!doc) doc = expand.point(at, seed, context);
       run.scene = expand.scene(*doc, seed, context);
       run.seed = run.scene.protocol.seed;
       run.label = label.text + "seed=" + std::to_string(run.seed);

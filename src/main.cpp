@@ -109,7 +109,9 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
         const std::string arg = argv[k];
         if (arg == "--") break;
         if (arg.size() < 2 || arg[0] != '-' || std::isdigit(static_cast<unsigned char>(arg[1]))) continue;
-        if (!app.get_option_no_throw(arg.substr(0, arg.find('=')))) {
+        // --name or --name=value; a short option may carry its value or more flags (-o/x.h5, -qo).
+        const std::string name = arg[1] == '-' ? arg.substr(0, arg.find('=')) : arg.substr(0, 2);
+        if (!app.get_option_no_throw(name)) {
           reason = "The following argument was not expected: " + arg;
           break;
         }
@@ -190,11 +192,31 @@ void print_run_summary(const RunResult& r, const Scene& scene, const std::string
 volatile std::sig_atomic_t g_run_signal = 0;
 char g_partial_output[4096] = "";
 volatile std::sig_atomic_t g_partial_output_set = 0;  // set once the name is whole
+
+// The temporary name of `output` that a signal handler removes from now on.
+void remove_partial_on_signal(const std::string& output) {
+  const std::string partial = h5::partial_path_of(output);
+  if (partial.size() >= sizeof g_partial_output) return;
+  std::memcpy(g_partial_output, partial.c_str(), partial.size() + 1);
+  std::atomic_signal_fence(std::memory_order_release);  // the name is whole before it is used
+  g_partial_output_set = 1;
+}
+
+extern "C" void die_without_partial(int sig) {
+  if (g_partial_output_set) ::unlink(g_partial_output);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+// A signal the parent set to be ignored (a shell's background job ignores SIGINT) stays
+// ignored: a Ctrl-C meant for the parent must not end the child.
+void handle_unless_ignored(int sig, void (*handler)(int)) {
+  if (std::signal(sig, handler) == SIG_IGN) std::signal(sig, SIG_IGN);
+}
+
 extern "C" void on_run_signal(int sig) {
   if (g_run_signal != 0) {
-    if (g_partial_output_set) ::unlink(g_partial_output);
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
+    die_without_partial(sig);
     return;
   }
   g_run_signal = sig;
@@ -243,17 +265,12 @@ int cmd_run(int argc, char** argv) {
     };
   }
   options.stop_requested = [] { return g_run_signal != 0; };
-  std::signal(SIGINT, on_run_signal);
-  std::signal(SIGTERM, on_run_signal);
+  handle_unless_ignored(SIGINT, on_run_signal);
+  handle_unless_ignored(SIGTERM, on_run_signal);
   const RunResult result = run_scene(scene, options);
   if (options.progress) std::fprintf(stderr, "\n");
   const char* user = std::getenv("USER");
-  const std::string partial = h5::partial_path_of(output);
-  if (partial.size() < sizeof g_partial_output) {
-    std::memcpy(g_partial_output, partial.c_str(), partial.size() + 1);
-    std::atomic_signal_fence(std::memory_order_release);  // the name is whole before it is used
-    g_partial_output_set = 1;
-  }
+  remove_partial_on_signal(output);
   write_run_file(output, result, scene_to_yaml(scene), run_file_info(scene, user ? user : "unknown"));
   print_run_summary(result, scene, output);
   if (result.status == "interrupted") return exit_code_for_signal(g_run_signal);
@@ -282,6 +299,11 @@ int cmd_merge(int argc, char** argv) {
   for (const std::string& shard : shards)
     if (same_file(output, shard))
       throw std::invalid_argument("output " + output + " is also a shard: choose another output file");
+  // A merge killed by SIGINT or SIGTERM takes its unfinished file with it (it used to leave
+  // OUTPUT.partial-PID): it holds nothing the shards do not.
+  remove_partial_on_signal(output);
+  handle_unless_ignored(SIGINT, die_without_partial);
+  handle_unless_ignored(SIGTERM, die_without_partial);
   return merge_shards(output, shards);
 }
 

@@ -178,6 +178,17 @@ TEST(EnsemblePlan, ARunsSceneIsTheSameWhateverSeedsComeBeforeIt) {
   }
 }
 
+// The seed applies before the aspect ratio is derived: a base seed the ensemble replaces is
+// never read, with or without aspect_ratio (reading it was a regression of one document per
+// point).
+TEST(EnsemblePlan, TheBaseSeedIsReplacedBeforeTheAspectRatioIsDerived) {
+  const std::string base =
+      "scene: {particles: {count: 100}, width_d: 10.1, protocol: {t_relax: 0.005, t_end: 0.01, seed: -3}}\n"
+      "seeds: [1, 2]\n";
+  EXPECT_EQ(plan_of(base).runs.size(), 2u);
+  EXPECT_EQ(plan_of(base + "aspect_ratio: {values: [2], at: fixed_width}\n").runs.size(), 2u);
+}
+
 TEST(EnsemblePlan, SetChangesTheBaseAndReplacesOtherSpellings) {
   const EnsemblePlan plan = plan_of(
       "scene: {width: 0.05, particles: {count: 100}}\n"

@@ -9,12 +9,12 @@
 //
 //   name: duran1996               # default: the file name without its extension
 //   particles:
-//     diameter: 1.5e-3            # d, m, > 0
-//     density: 2700               # kg/m^3, > 0 (sets the mass unit only)
+//     diameter: 1.5e-3            # d, m, in [1e-6, 10]
+//     density: 2700               # kg/m^3, in [1e-3, 1e6] (sets the mass unit only)
 //     count: 1562                 # N >= 1; or `layers: 81`, whole lattice rows (not both)
-//   width_d: 20.2                 # container width L (or `width:` in m), L >= d; 20.2 d for
+//   width_d: 20.2                 # container width L (or `width:` in m), d < L <= 1e7 d; 20.2 d for
 //                                 # whatever d when absent
-//   gravity: 9.81                 # m/s^2, >= 0
+//   gravity: 9.81                 # m/s^2, in [0, 1e4]
 //   contacts:                     # paper II B 1: eps in [0, 1], mu >= 0, beta0 in [-1, 1]
 //     eps: 0.99                   # particle-particle
 //     mu: 0.5
@@ -37,10 +37,10 @@
 //     right: {...}
 //   piston: {eps: 1, mu: 0, beta0: -1}  # only used after t = 0 if remove_piston is false
 //   protocol:
-//     lattice_spacing_d: 1.01     # s >= d (closer sites would overlap)
-//     v0: 0.06                    # m/s, >= 0: velocity components uniform in [-v0, v0]
-//     t_relax: 0.05               # s, >= 0
-//     t_end: 0.1                  # s, > 0
+//     lattice_spacing_d: 1.01     # s in [d, 1000 d] (closer sites would overlap)
+//     v0: 0.06                    # m/s, in [0, 1e3]: velocity components uniform in [-v0, v0]
+//     t_relax: 0.05               # s, in [0, 1e4]
+//     t_end: 0.1                  # s, in (0, 1e4]
 //     remove_piston: true
 //     v_rms_at_removal: 0         # m/s, >= 0; > 0 rescales all velocities at t = 0 to this rms
 //     seed: 1                     # unsigned 64-bit integer

@@ -77,6 +77,23 @@ expect 1 "run  /run@v_rms_t0  attribute " -- "$PY" "$COMPARE" small.h5 other.h5
 # interrupted) and exits 130 / 143. An elastic gas on the piston for 5 s takes far longer than
 # the second the signal waits.
 printf 'contacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\nprotocol: {remove_piston: false, t_end: 5}\n' > long.yaml
+# A script's background job starts with SIGINT ignored, and fallens keeps a signal it was told
+# to ignore (a Ctrl-C meant for the script must not end it): only SIGTERM ends this one.
+"$FALLENS" run long.yaml -o ignored.h5 -q >ignored.out 2>&1 &
+pid=$!
+sleep 1
+kill -s INT "$pid"
+sleep 0.5
+kill -0 "$pid" 2>/dev/null || fail "a run started with SIGINT ignored ended on SIGINT: $(cat ignored.out)"
+kill -s TERM "$pid"
+set +e
+wait "$pid"
+got=$?
+set -e
+[ "$got" -eq 143 ] || fail "a run started with SIGINT ignored: SIGTERM gave exit $got, expected 143"
+echo "ok: an ignored SIGINT stays ignored"
+# Job control gives each background job its own process group, with SIGINT as it was.
+set -m
 for sig in INT:130 TERM:143; do
   "$FALLENS" run long.yaml -o "long-${sig%:*}.h5" >"long-${sig%:*}.out" 2>&1 &
   pid=$!
@@ -114,6 +131,7 @@ for gap in 0 0.001 0.002 0.003 0.004 0.005 0.006 0.008; do
   [ ! -e twice.h5 ] || h5dump -H twice.h5 >/dev/null || fail "two SIGINTs $gap s apart left a broken twice.h5"
 done
 echo "ok: a second SIGINT leaves no partial file"
+set +m
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
 expect 2 "Usage" -- "$FALLENS"
