@@ -130,8 +130,45 @@ for gap in 0 0.001 0.002 0.003 0.004 0.005 0.006 0.008; do
   if ls twice.h5.partial-* >/dev/null 2>&1; then fail "two SIGINTs $gap s apart left $(ls twice.h5.partial-*)"; fi
   [ ! -e twice.h5 ] || h5dump -H twice.h5 >/dev/null || fail "two SIGINTs $gap s apart left a broken twice.h5"
 done
-echo "ok: a second SIGINT leaves no partial file"
+# The same, the second signal sent once the temporary file is there (looked for in a busy loop:
+# the write takes a few ms), so that it lands in the write.
+rm -f twice.h5
+"$FALLENS" run paper.yaml -o twice.h5 -q >/dev/null 2>&1 &
+pid=$!
+sleep 0.15
+kill -INT "$pid"
+seen=0
+for _ in $(seq 200000); do
+  if compgen -G "twice.h5.partial-*" >/dev/null; then seen=1; kill -INT "$pid"; break; fi
+done
+set +e
+wait "$pid"
+got=$?
+set -e
+[ "$got" -eq 130 ] || fail "a second SIGINT during the write: exit $got, expected 130"
+if ls twice.h5.partial-* >/dev/null 2>&1; then fail "a second SIGINT during the write left $(ls twice.h5.partial-*)"; fi
+echo "ok: a second SIGINT leaves no partial file (seen during the write: $seen)"
 set +m
+# A merge ended by SIGTERM while it writes takes its temporary file with it (it was left
+# behind). 400 tiny runs take it long enough to write (0.3 s here) for the signal to land.
+sed 's/count: 2000/count: 400/' "$(dirname "$COMPARE")/../bench/ensemble-tiny-2000.yaml" > many.yaml
+for i in 0 1; do
+  "$FALLENS" many.yaml --shard "$i/2" -o "many$i.h5" >/dev/null 2>&1 || fail "shard $i of many.yaml: exit $?"
+done
+"$FALLENS" merge many.h5 many0.h5 many1.h5 >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 200000); do
+  if compgen -G "many.h5.partial-*" >/dev/null; then break; fi
+done
+kill -TERM "$pid"
+set +e
+wait "$pid"
+got=$?
+set -e
+[ "$got" -eq 143 ] || fail "merge ended by SIGTERM: exit $got, expected 143"
+if ls many.h5.partial-* >/dev/null 2>&1; then fail "merge ended by SIGTERM left $(ls many.h5.partial-*)"; fi
+[ ! -e many.h5 ] || fail "merge ended by SIGTERM while writing left many.h5"
+echo "ok: a merge ended by SIGTERM leaves no partial file"
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
 expect 2 "Usage" -- "$FALLENS"
@@ -162,7 +199,8 @@ expect 2 "'fallens summary' is one process, but mpirun started it 2 times: run i
 expect 2 "The following argument was not expected: --verison" -- "$FALLENS" --verison
 expect 2 "The following argument was not expected: --quiet=1" -- "$FALLENS" plan --quiet=1
 # An MPI that grants no threads (MPI_THREAD_SINGLE) is refused before any run, not raced.
-expect 2 "this MPI library gives thread level 0, below MPI_THREAD_FUNNELED (1), which fallens needs: rank 0 simulates in a thread beside its MPI loop" -- env LD_PRELOAD="$THREAD_SINGLE" "$FALLENS" ens.yaml -o single.h5
+# (A sanitizer build wants its runtime first among the libraries: the shim comes before it.)
+expect 2 "this MPI library gives thread level 0, below MPI_THREAD_FUNNELED (1), which fallens needs: rank 0 simulates in a thread beside its MPI loop" -- env LD_PRELOAD="$THREAD_SINGLE" ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0" "$FALLENS" ens.yaml -o single.h5
 [ ! -e single.h5 ] && [ ! -e single.h5.d ] || fail "a refused MPI left output behind"
 expect 2 "--shard: expected I/N with integers I and N, got '1/2/3'" -- "$FALLENS" ens.yaml --shard 1/2/3
 expect 2 "--shard: expected I/N with integers I and N, got 'a/b'" -- "$FALLENS" ens.yaml --shard a/b
