@@ -130,16 +130,23 @@ for gap in 0 0.001 0.002 0.003 0.004 0.005 0.006 0.008; do
   if ls twice.h5.partial-* >/dev/null 2>&1; then fail "two SIGINTs $gap s apart left $(ls twice.h5.partial-*)"; fi
   [ ! -e twice.h5 ] || h5dump -H twice.h5 >/dev/null || fail "two SIGINTs $gap s apart left a broken twice.h5"
 done
-# The same, the second signal sent once the temporary file is there (looked for in a busy loop:
-# the write takes a few ms), so that it lands in the write.
+# The same, the second signal sent once the temporary file holds data, so that it lands in the
+# write (the output check before it creates and removes an empty file of that name). Looked for
+# in a busy loop: the write takes a few ms. The old handler left the file here every time.
+# written_partial PREFIX: true once PREFIX.partial-* exists and is not empty.
+written_partial() {
+  local parts
+  parts=("$1".partial-*)
+  [ -e "${parts[0]}" ] && [ -s "${parts[0]}" ]
+}
 rm -f twice.h5
 "$FALLENS" run paper.yaml -o twice.h5 -q >/dev/null 2>&1 &
 pid=$!
 sleep 0.15
 kill -INT "$pid"
 seen=0
-for _ in $(seq 200000); do
-  if compgen -G "twice.h5.partial-*" >/dev/null; then seen=1; kill -INT "$pid"; break; fi
+for ((i = 0; i < 200000; i++)); do  # not $(seq): it takes longer than the write
+  if written_partial twice.h5; then seen=1; kill -INT "$pid"; break; fi
 done
 set +e
 wait "$pid"
@@ -147,7 +154,8 @@ got=$?
 set -e
 [ "$got" -eq 130 ] || fail "a second SIGINT during the write: exit $got, expected 130"
 if ls twice.h5.partial-* >/dev/null 2>&1; then fail "a second SIGINT during the write left $(ls twice.h5.partial-*)"; fi
-echo "ok: a second SIGINT leaves no partial file (seen during the write: $seen)"
+[ "$seen" -eq 1 ] || fail "the run's temporary file was never seen with data: the test did not test"
+echo "ok: a second SIGINT during the write leaves no partial file"
 set +m
 # A merge ended by SIGTERM while it writes takes its temporary file with it (it was left
 # behind). 400 tiny runs take it long enough to write (0.3 s here) for the signal to land.
@@ -157,8 +165,9 @@ for i in 0 1; do
 done
 "$FALLENS" merge many.h5 many0.h5 many1.h5 >/dev/null 2>&1 &
 pid=$!
-for _ in $(seq 200000); do
-  if compgen -G "many.h5.partial-*" >/dev/null; then break; fi
+seen=0
+for ((i = 0; i < 200000; i++)); do  # not $(seq): it takes longer than the write
+  if written_partial many.h5; then seen=1; break; fi
 done
 kill -TERM "$pid"
 set +e
@@ -168,6 +177,7 @@ set -e
 [ "$got" -eq 143 ] || fail "merge ended by SIGTERM: exit $got, expected 143"
 if ls many.h5.partial-* >/dev/null 2>&1; then fail "merge ended by SIGTERM left $(ls many.h5.partial-*)"; fi
 [ ! -e many.h5 ] || fail "merge ended by SIGTERM while writing left many.h5"
+[ "$seen" -eq 1 ] || fail "the merge's temporary file was never seen with data: the test did not test"
 echo "ok: a merge ended by SIGTERM leaves no partial file"
 expect 0 "Usage" -- "$FALLENS" --help
 expect 0 "fallens 0." -- "$FALLENS" --version
