@@ -25,6 +25,8 @@ except ImportError as e:
     print(f"test_plot_run.py: {e}: skipped (use /usr/bin/python3)", file=sys.stderr)
     sys.exit(77)
 
+from h5_copy import copy_group  # noqa: E402  (after h5py is known to be there)
+
 FIGURES = ("fig3_snapshots.png", "fig4_packing.png", "fig5_pressure.png", "fig6_top.png")
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 MAKER = PLOTTER = None  # set from the command line
@@ -41,18 +43,6 @@ RUN_ATTRS = {
 def plot(*args):
     return subprocess.run([sys.executable, PLOTTER, *args], capture_output=True, text=True,
                           timeout=120)
-
-
-def copy_group(src, dst):
-    """src's attributes, datasets and subgroups into the group dst, value by value (h5py's
-    Group.copy, HDF5's H5Ocopy, crashes on these files with Debian's HDF5 1.10)."""
-    dst.attrs.update(src.attrs)
-    for name, obj in src.items():
-        if isinstance(obj, h5py.Group):
-            copy_group(obj, dst.create_group(name))
-        else:
-            dst[name] = obj[()]
-            dst[name].attrs.update(obj.attrs)
 
 
 class RunFiles(unittest.TestCase):

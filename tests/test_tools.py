@@ -25,6 +25,8 @@ except ImportError as e:
     print(f"test_tools.py: {e}: skipped (use /usr/bin/python3)", file=sys.stderr)
     sys.exit(77)
 
+from h5_copy import copy_group  # noqa: E402  (after h5py is known to be there)
+
 MAKER = TOOLS = None  # set from the command line
 FIGURES = ("ensemble_cracks.png", "ensemble_psd.png", "ensemble_gamma0_vs_S0.png",
            "ensemble_error_vs_cpu.png")
@@ -105,18 +107,6 @@ def write_cracks(path, runs):
             g["predicted_stable"] = np.array([c[2] < 0.5 for c in cs], np.int64)
             g["series_start"] = np.arange(0, 2 * len(cs) + 1, 2, dtype=np.int64)
             g["series_width"] = np.full(2 * len(cs), 1e-4)
-
-
-def copy_group(src, dst):
-    """src's attributes, datasets and subgroups into the group dst, value by value (h5py's
-    Group.copy, HDF5's H5Ocopy, crashes on these files with Debian's HDF5 1.10)."""
-    dst.attrs.update(src.attrs)
-    for name, obj in src.items():
-        if isinstance(obj, h5py.Group):
-            copy_group(obj, dst.create_group(name))
-        else:
-            dst[name] = obj[()]
-            dst[name].attrs.update(obj.attrs)
 
 
 # A run's scene as fallens stores it (scene_to_yaml's canonical form), asking for cracks.

@@ -13,6 +13,8 @@ W=$(mktemp -d /tmp/fallens-cli-test.XXXXXX)
 trap 'rm -rf "$W"' EXIT
 cd "$W"
 fail() { echo "FAIL: $*"; exit 1; }
+# wait_exit PID: waits for the background job PID and sets `got` to its exit status.
+wait_exit() { set +e; wait "$1"; got=$?; set -e; }
 # expect CODE "TEXT" -- command...
 #   CODE 2 with TEXT not "Usage": bad input. stdout must be empty and stderr's first line must be
 #     exactly "fallens: TEXT"; a second line, if any, only the --help hint of command-line
@@ -86,10 +88,7 @@ kill -s INT "$pid"
 sleep 0.5
 kill -0 "$pid" 2>/dev/null || fail "a run started with SIGINT ignored ended on SIGINT: $(cat ignored.out)"
 kill -s TERM "$pid"
-set +e
-wait "$pid"
-got=$?
-set -e
+wait_exit "$pid"
 [ "$got" -eq 143 ] || fail "a run started with SIGINT ignored: SIGTERM gave exit $got, expected 143"
 echo "ok: an ignored SIGINT stays ignored"
 # Job control gives each background job its own process group, with SIGINT as it was.
@@ -99,10 +98,7 @@ for sig in INT:130 TERM:143; do
   pid=$!
   sleep 1
   kill -s "${sig%:*}" "$pid"
-  set +e
-  wait "$pid"
-  got=$?
-  set -e
+  wait_exit "$pid"
   [ "$got" -eq "${sig#*:}" ] || fail "SIG${sig%:*}: exit $got, expected ${sig#*:}: $(cat "long-${sig%:*}.out")"
   grep -q "^status          interrupted: stopped on request at t = " "long-${sig%:*}.out" \
     || fail "SIG${sig%:*}: summary lacks the interrupted status: $(cat "long-${sig%:*}.out")"
@@ -122,10 +118,7 @@ for gap in 0 0.001 0.002 0.003 0.004 0.005 0.006 0.008; do
   kill -INT "$pid"
   sleep "$gap"
   kill -INT "$pid" 2>/dev/null || true  # it may have ended already
-  set +e
-  wait "$pid"
-  got=$?
-  set -e
+  wait_exit "$pid"
   [ "$got" -eq 130 ] || fail "two SIGINTs $gap s apart: exit $got, expected 130"
   if ls twice.h5.partial-* >/dev/null 2>&1; then fail "two SIGINTs $gap s apart left $(ls twice.h5.partial-*)"; fi
   [ ! -e twice.h5 ] || h5dump -H twice.h5 >/dev/null || fail "two SIGINTs $gap s apart left a broken twice.h5"
@@ -148,10 +141,7 @@ seen=0
 for ((i = 0; i < 200000; i++)); do  # not $(seq): it takes longer than the write
   if written_partial twice.h5; then seen=1; kill -INT "$pid"; break; fi
 done
-set +e
-wait "$pid"
-got=$?
-set -e
+wait_exit "$pid"
 [ "$got" -eq 130 ] || fail "a second SIGINT during the write: exit $got, expected 130"
 if ls twice.h5.partial-* >/dev/null 2>&1; then fail "a second SIGINT during the write left $(ls twice.h5.partial-*)"; fi
 [ "$seen" -eq 1 ] || fail "the run's temporary file was never seen with data: the test did not test"
@@ -170,10 +160,7 @@ for ((i = 0; i < 200000; i++)); do  # not $(seq): it takes longer than the write
   if written_partial many.h5; then seen=1; break; fi
 done
 kill -TERM "$pid"
-set +e
-wait "$pid"
-got=$?
-set -e
+wait_exit "$pid"
 [ "$got" -eq 143 ] || fail "merge ended by SIGTERM: exit $got, expected 143"
 if ls many.h5.partial-* >/dev/null 2>&1; then fail "merge ended by SIGTERM left $(ls many.h5.partial-*)"; fi
 [ ! -e many.h5 ] || fail "merge ended by SIGTERM while writing left many.h5"
