@@ -222,6 +222,48 @@ int64_t first_left_out(const std::vector<int64_t>& indices, const std::map<int64
   return k < static_cast<int64_t>(indices.size()) ? indices[static_cast<size_t>(k)] : INT64_MAX;
 }
 
+// What an existing output is, read before anything replaces it: --resume continues only this
+// ensemble's own file, and merge never replaces a file that holds an ensemble's own runs.
+struct ExistingOutput {
+  enum class Kind { absent, damaged, not_hdf5, not_ensemble, ensemble } kind = Kind::absent;
+  std::string ensemble, fingerprint, shard;  // shard "I/N", or "" for a whole ensemble's file
+  bool holds_runs = false, merged = false, complete = false;
+  int64_t runs = 0, failed_runs = 0;
+};
+
+// Throws h5::Error when the file looks like HDF5 but does not read as one.
+ExistingOutput existing_output(const std::string& path) {
+  std::lock_guard lock(hdf5_mutex());
+  ExistingOutput out;
+  if (!fs::exists(path)) return out;
+  using Kind = ExistingOutput::Kind;
+  // The seal first: a damaged file may no longer look like HDF5 at all.
+  if (h5::seal_is_broken(path)) {
+    out.kind = Kind::damaged;
+    return out;
+  }
+  if (!h5::is_valid_hdf5(path)) {
+    out.kind = Kind::not_hdf5;
+    return out;
+  }
+  const h5::File f = h5::File::open_read(path);
+  const h5::Group root = f.root();
+  if (!root.has("ensemble")) {
+    out.kind = Kind::not_ensemble;
+    return out;
+  }
+  out.kind = Kind::ensemble;
+  out.ensemble = root.has_attr("ensemble") ? root.attr_string("ensemble") : "";
+  out.fingerprint = root.open_group("ensemble").attr_string("fingerprint");
+  out.shard = root.has_attr("shard") ? root.attr_string("shard") : "";
+  out.merged = root.has_attr("merged_files");
+  out.complete = root.has_attr("complete") && root.attr_int("complete") == 1;
+  out.holds_runs = root.has("runs");
+  out.runs = out.holds_runs ? static_cast<int64_t>(root.open_group("runs").children().size()) : 0;
+  out.failed_runs = root.has_attr("failed_runs") ? root.attr_int("failed_runs") : 0;
+  return out;
+}
+
 PlanInfo plan_info(const EnsemblePlan& plan, const EnsembleOptions& opt) {
   PlanInfo info{plan.name, plan.yaml_text, plan.fingerprint,
                 static_cast<int64_t>(plan.runs.size()), {}, "", "", 0.0};
@@ -490,24 +532,22 @@ class Master {
   // planned when target_standard_error left some out), else nothing. --resume promises to
   // continue, never to replace: an existing output that is anything else is refused.
   std::optional<HeldRuns> runs_if_complete(const PlanInfo& info) {
-    std::lock_guard lock(hdf5_mutex());
-    if (!fs::exists(opt_.output)) return std::nullopt;
+    const ExistingOutput have = existing_output(opt_.output);
     const auto refuse = [&](const std::string& what) {
       return std::runtime_error(opt_.output + " " + what + ": --resume would replace it; remove it or choose another output");
     };
-    // The seal first: a damaged file may no longer look like HDF5 at all.
-    if (h5::seal_is_broken(opt_.output)) throw refuse("is damaged (" + std::string(kBrokenSealReason) + ")");
-    if (!h5::is_valid_hdf5(opt_.output)) throw refuse("is not an HDF5 file");
-    h5::File f = h5::File::open_read(opt_.output);
-    const h5::Group root = f.root();
-    if (!root.has("ensemble")) throw refuse("is not a fallens ensemble file");
-    if (root.open_group("ensemble").attr_string("fingerprint") != info.fingerprint) throw refuse("holds a different ensemble");
-    const std::string shard = root.has_attr("shard") ? root.attr_string("shard") : "";
-    if (shard != info.shard)
-      throw refuse(shard.empty() ? "holds the whole ensemble, not shard " + info.shard : "holds shard " + shard);
-    if (!(root.has_attr("complete") && root.attr_int("complete") == 1)) return std::nullopt;
-    return HeldRuns{static_cast<int64_t>(root.open_group("runs").children().size()),
-                    root.has_attr("failed_runs") ? root.attr_int("failed_runs") : 0};
+    switch (have.kind) {
+      case ExistingOutput::Kind::absent: return std::nullopt;
+      case ExistingOutput::Kind::damaged: throw refuse("is damaged (" + std::string(kBrokenSealReason) + ")");
+      case ExistingOutput::Kind::not_hdf5: throw refuse("is not an HDF5 file");
+      case ExistingOutput::Kind::not_ensemble: throw refuse("is not a fallens ensemble file");
+      case ExistingOutput::Kind::ensemble: break;
+    }
+    if (have.fingerprint != info.fingerprint) throw refuse("holds a different ensemble");
+    if (have.shard != info.shard)
+      throw refuse(have.shard.empty() ? "holds the whole ensemble, not shard " + info.shard : "holds shard " + have.shard);
+    if (!have.complete) return std::nullopt;
+    return HeldRuns{have.runs, have.failed_runs};
   }
 
   void prepare_checkpoints(const PlanInfo& info) {
@@ -822,18 +862,16 @@ namespace {
 // an earlier merge: replacing it would lose runs that may exist nowhere else. Without this,
 // `fallens merge s*.h5` (the output forgotten) replaced the first shard with the others' runs.
 void refuse_to_replace_runs(const std::string& output) {
-  if (!fs::is_regular_file(output) || h5::seal_is_broken(output) || !h5::is_valid_hdf5(output)) return;
-  std::lock_guard lock(hdf5_mutex());
-  std::string what;
+  ExistingOutput have;
   try {
-    const h5::File f = h5::File::open_read(output);
-    const h5::Group root = f.root();
-    if (!root.has("ensemble") || !root.has("runs") || root.has_attr("merged_files")) return;
-    what = root.has_attr("shard") ? "shard " + root.attr_string("shard") + " of ensemble '" + root.attr_string("ensemble") + "'"
-                                  : "the output of ensemble '" + root.attr_string("ensemble") + "'";
+    if (!fs::is_regular_file(output)) return;
+    have = existing_output(output);
   } catch (const h5::Error&) {
     return;  // not a file fallens can read as an ensemble's: replaced, like any other output
   }
+  if (have.kind != ExistingOutput::Kind::ensemble || !have.holds_runs || have.merged) return;
+  const std::string what = have.shard.empty() ? "the output of ensemble '" + have.ensemble + "'"
+                                              : "shard " + have.shard + " of ensemble '" + have.ensemble + "'";
   throw std::runtime_error("output '" + output + "' is " + what +
                            ": merge would replace its runs; name a new file first: fallens merge OUT.h5 SHARD.h5...");
 }
@@ -844,8 +882,7 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
   h5::require_writable(output);
   refuse_to_replace_runs(output);
   PlanInfo info;
-  std::vector<std::pair<int64_t, std::string>> sources;
-  std::map<int64_t, std::string> shard_of;  // each run's shard, to name both of a duplicate
+  std::map<int64_t, std::string> shard_of;  // each run's shard, in index order
   for (size_t k = 0; k < shards.size(); ++k) {
     const std::string& path = shards[k];
     for (size_t j = 0; j < k; ++j) {
@@ -887,10 +924,9 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
       if (const auto [at, fresh] = shard_of.emplace(index, path); !fresh)
         throw std::runtime_error("run " + name + " is in two shards, '" + at->second + "' and '" + path +
                                  "': merge takes each shard of one ensemble once");
-      sources.emplace_back(index, path);
     }
   }
-  std::sort(sources.begin(), sources.end());
+  std::vector<std::pair<int64_t, std::string>> sources(shard_of.begin(), shard_of.end());
   info.merged_files = static_cast<int64_t>(shards.size());
   bool complete = static_cast<int64_t>(sources.size()) == info.planned_runs;
   std::vector<double> left_out_cpu;
@@ -900,7 +936,6 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
     // shards ran the others too: their CPU goes into the summary's CPU spent.
     const auto points = static_cast<int64_t>(info.point_labels.size());
     const int64_t seeds = info.planned_runs / points;
-    const std::map<int64_t, std::string> present(sources.begin(), sources.end());
     std::map<int64_t, double> finished, cpu;
     for (const auto& [i, path] : sources) {
       const RunImage headline = headline_of(path, i);
@@ -914,10 +949,10 @@ int merge_shards(const std::string& output, const std::vector<std::string>& shar
       for (int64_t s = 0; s < seeds; ++s) indices[static_cast<size_t>(s)] = p * seeds + s;
       const int64_t cut = first_left_out(indices, finished, info.target_value);
       for (int64_t i : indices) {
-        const auto it = present.find(i);
+        const auto it = shard_of.find(i);
         if (cut >= 0 && i >= cut) {
-          if (it != present.end()) left_out_cpu.push_back(cpu.at(i));
-        } else if (it != present.end()) {
+          if (it != shard_of.end()) left_out_cpu.push_back(cpu.at(i));
+        } else if (it != shard_of.end()) {
           kept.push_back(*it);
         } else {
           complete = false;

@@ -218,6 +218,10 @@ expect 2 "sh.h5 holds shard 0/2: --resume would replace it; remove it or choose 
 expect 2 "sh.h5 holds shard 0/2: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o sh.h5 --resume
 expect 0 "wrote e.h5 (2 of 2 runs)" -- "$FALLENS" ens.yaml -o e.h5
 expect 0 "e.h5 is already complete (2 of 2 planned runs)" -- "$FALLENS" ens.yaml -o e.h5 --resume
+expect 2 "e.h5 holds the whole ensemble, not shard 0/2: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml --shard 0/2 -o e.h5 --resume
+echo "notes" > notes.h5
+expect 2 "notes.h5 is not an HDF5 file: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o notes.h5 --resume
+[ "$(cat notes.h5)" = "notes" ] || fail "--resume onto a text file changed it"
 sed -i 's/count: 60/count: 61/' small.yaml
 expect 2 "e.h5 holds a different ensemble: --resume would replace it; remove it or choose another output" -- "$FALLENS" ens.yaml -o e.h5 --resume
 sed -i 's/count: 61/count: 60/' small.yaml
@@ -250,6 +254,7 @@ done
 expect 2 "output 'sh.h5' is shard 0/2 of ensemble 'ens': merge would replace its runs; name a new file first: fallens merge OUT.h5 SHARD.h5..." -- "$FALLENS" merge sh.h5 sh1.h5
 expect 0 "merged 2 shards into m2.h5" -- "$FALLENS" merge m2.h5 sh.h5 sh1.h5
 expect 0 "merged 2 shards into m2.h5" -- "$FALLENS" merge m2.h5 sh.h5 sh1.h5  # an earlier merge is replaced
+expect 2 "output 'e.h5' is the output of ensemble 'ens': merge would replace its runs; name a new file first: fallens merge OUT.h5 SHARD.h5..." -- "$FALLENS" merge e.h5 sh.h5 sh1.h5
 # A run in two shards is named with both files; a shard given twice, as such.
 cp sh1.h5 again.h5
 expect 2 "run 000001 is in two shards, 'sh1.h5' and 'again.h5': merge takes each shard of one ensemble once" -- "$FALLENS" merge m.h5 sh1.h5 again.h5
