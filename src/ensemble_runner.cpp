@@ -32,6 +32,7 @@
 #include "fallens/h5_file.hpp"
 #include "fallens/run.hpp"
 #include "fallens/run_io.hpp"
+#include "fallens/signal_disposition.hpp"
 #include "fallens/summary_io.hpp"
 
 namespace fs = std::filesystem;
@@ -455,8 +456,8 @@ class Master {
     total_ = static_cast<int64_t>(wanted.size());
     finished_ = static_cast<int64_t>(done.size());
     if (!done.empty()) std::cout << "fallens: resuming, " << done.size() << " of " << total_ << " runs already done\n";
-    std::signal(SIGINT, on_stop_signal);
-    std::signal(SIGTERM, on_stop_signal);
+    handle_unless_ignored(SIGINT, on_stop_signal);
+    handle_unless_ignored(SIGTERM, on_stop_signal);
     start_ = std::chrono::steady_clock::now();
     resumed_ = finished_;
     serving_ = true;

@@ -34,6 +34,7 @@
 #include "fallens/run.hpp"
 #include "fallens/run_io.hpp"
 #include "fallens/scene_yaml.hpp"
+#include "fallens/signal_disposition.hpp"
 #include "fallens/summary_io.hpp"
 
 namespace fs = std::filesystem;
@@ -206,12 +207,6 @@ extern "C" void die_without_partial(int sig) {
   if (g_partial_output_set) ::unlink(g_partial_output);
   std::signal(sig, SIG_DFL);
   std::raise(sig);
-}
-
-// A signal the parent set to be ignored (a shell's background job ignores SIGINT) stays
-// ignored: a Ctrl-C meant for the parent must not end the child.
-void handle_unless_ignored(int sig, void (*handler)(int)) {
-  if (std::signal(sig, handler) == SIG_IGN) std::signal(sig, SIG_IGN);
 }
 
 extern "C" void on_run_signal(int sig) {

@@ -91,6 +91,18 @@ kill -s TERM "$pid"
 wait_exit "$pid"
 [ "$got" -eq 143 ] || fail "a run started with SIGINT ignored: SIGTERM gave exit $got, expected 143"
 echo "ok: an ignored SIGINT stays ignored"
+# The same for an ensemble run without mpirun: its rank 0 keeps the ignored SIGINT too.
+printf 'scene_file: long.yaml\nseeds: [1]\n' > long-ens.yaml
+"$FALLENS" long-ens.yaml -o ignored-ens.h5 >ignored-ens.out 2>&1 &
+pid=$!
+sleep 1
+kill -s INT "$pid"
+sleep 0.5
+kill -0 "$pid" 2>/dev/null || fail "an ensemble started with SIGINT ignored ended on SIGINT: $(cat ignored-ens.out)"
+kill -s TERM "$pid"
+wait_exit "$pid"
+[ "$got" -eq 143 ] || fail "an ensemble started with SIGINT ignored: SIGTERM gave exit $got, expected 143: $(cat ignored-ens.out)"
+echo "ok: an ensemble's ignored SIGINT stays ignored"
 # Job control gives each background job its own process group, with SIGINT as it was.
 set -m
 for sig in INT:130 TERM:143; do
