@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
@@ -227,6 +228,10 @@ YAML::Node load_yaml(const std::string& text, const std::string& file) {
     int64_t nodes = 0;
     refuse_nul_scalars(root, "", file, nodes);
     return root;
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp says only "bad file" here.
+    throw ConfigError(file, e.mark.line + 1, "syntax",
+                      "nested " + std::to_string(e.depth()) + " levels deep here, which is yaml-cpp's limit; no configuration nests so deep");
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line + 1, "syntax", e.msg);
   }

@@ -320,6 +320,16 @@ TEST(SceneYaml, AliasesExpandingBeyondTwoMillionValuesAreRefusedAtOnce) {
   EXPECT_EQ(error_of("a0: &a0 [x, x]\na1: [*a0, *a0]\n").substr(0, 27), "bad.yaml:1: a0: unknown key");
 }
 
+// yaml-cpp stops deep nesting with its own depth guard, whose message is only "bad file".
+TEST(SceneYaml, NestingBeyondYamlCppsDepthLimitIsNamed) {
+  const std::string deep = "name: " + std::string(1500, '[') + std::string(1500, ']') + "\n";
+  EXPECT_EQ(error_of(deep), "bad.yaml:1: syntax: nested 500 levels deep here, which is yaml-cpp's limit; no "
+                            "configuration nests so deep");
+  std::string indented;
+  for (int level = 0; level < 600; ++level) indented += std::string(2 * level, ' ') + "a:\n";
+  EXPECT_EQ(error_of(indented).substr(0, 45), "bad.yaml:499: syntax: nested 500 levels deep ");
+}
+
 TEST(SceneYaml, ErrorCarriesFileLineAndKey) {
   try {
     (void)load_scene_file(kSource + "/tests/data/scene-bad-eps.yaml");
