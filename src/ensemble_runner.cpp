@@ -32,6 +32,7 @@
 #include "fallens/h5_file.hpp"
 #include "fallens/run.hpp"
 #include "fallens/run_io.hpp"
+#include "fallens/scene_yaml.hpp"
 #include "fallens/signal_disposition.hpp"
 #include "fallens/summary_io.hpp"
 
@@ -71,7 +72,43 @@ struct RunImage {
   std::string seal;
 };
 
-std::vector<unsigned char> image_of(const PlannedRun& run, const RunResult& result) {
+// What a rank gets to simulate a run: its identity and its canonical scene, not an index into
+// the plan. A worker then needs neither the ensemble's files nor the plan, which every rank
+// used to expand and hold (10^5 runs of the paper's scene: 12 s and 317 MB on each rank). Every
+// run, rank 0's own too, is simulated from this text, which is also what the run's file stores:
+// a run's result cannot depend on the rank that ran it.
+struct AssignedRun {
+  int64_t index = 0, point = 0;
+  uint64_t seed = 0;
+  std::string label, scene_yaml;
+};
+
+AssignedRun assigned(const PlannedRun& run) { return {run.index, run.point, run.seed, run.label, run.scene_yaml}; }
+
+// An assignment message: index, point, seed, the label's length, the label, then the scene.
+std::vector<char> assignment_message(const AssignedRun& run) {
+  const uint64_t label_size = run.label.size();
+  std::vector<char> out(4 * sizeof(uint64_t) + run.label.size() + run.scene_yaml.size());
+  char* at = out.data();
+  for (const uint64_t field : {static_cast<uint64_t>(run.index), static_cast<uint64_t>(run.point), run.seed, label_size}) {
+    std::memcpy(at, &field, sizeof field);
+    at += sizeof field;
+  }
+  std::memcpy(at, run.label.data(), run.label.size());
+  std::memcpy(at + run.label.size(), run.scene_yaml.data(), run.scene_yaml.size());
+  return out;
+}
+
+AssignedRun assigned_run(const std::vector<char>& message) {
+  uint64_t fields[4];
+  std::memcpy(fields, message.data(), sizeof fields);
+  const char* text = message.data() + sizeof fields;
+  const size_t text_size = message.size() - sizeof fields;
+  return {static_cast<int64_t>(fields[0]), static_cast<int64_t>(fields[1]), fields[2], std::string(text, fields[3]),
+          std::string(text + fields[3], text_size - fields[3])};
+}
+
+std::vector<unsigned char> image_of(const AssignedRun& run, const RunResult& result) {
   std::lock_guard lock(hdf5_mutex());
   h5::File mem = h5::File::create_in_memory("run-" + run_name(run.index));
   h5::Group g = mem.root().create_group("runs/" + run_name(run.index));
@@ -83,10 +120,10 @@ std::vector<unsigned char> image_of(const PlannedRun& run, const RunResult& resu
   return mem.image();
 }
 
-RunImage compute_run(const PlannedRun& run) {
+RunImage compute_run(const AssignedRun& run) {
   RunResult result;
   try {
-    result = run_scene(run.scene);
+    result = run_scene(parse_scene_text(run.scene_yaml, "run " + run_name(run.index)));
   } catch (const std::exception& e) {  // run_scene reports numerical failures itself
     result.status = "exception";
     result.message = e.what();
@@ -397,15 +434,19 @@ RunImage unpack(const std::vector<unsigned char>& message) {
   return image;
 }
 
-void worker_loop(const EnsemblePlan& plan, MPI_Comm comm) {
+void worker_loop(MPI_Comm comm) {
   MPI_Send(nullptr, 0, MPI_BYTE, 0, kRequest, comm);
   while (true) {
-    int64_t index = kStop;
-    MPI_Recv(&index, 1, MPI_INT64_T, 0, kAssign, comm, MPI_STATUS_IGNORE);
-    if (index == kStop) return;
+    MPI_Status st;
+    MPI_Probe(0, kAssign, comm, &st);
+    int size = 0;
+    MPI_Get_count(&st, MPI_CHAR, &size);
+    std::vector<char> assignment(static_cast<size_t>(size));
+    MPI_Recv(assignment.data(), size, MPI_CHAR, 0, kAssign, comm, MPI_STATUS_IGNORE);
+    if (assignment.empty()) return;  // kStop
     std::vector<unsigned char> message;
     try {
-      message = pack(compute_run(plan.runs[static_cast<size_t>(index)]));
+      message = pack(compute_run(assigned_run(assignment)));
     } catch (const std::exception& e) {
       abort_job(comm, e);
     }
@@ -515,7 +556,7 @@ class Master {
   void release_workers() {
     for (int r = 1; r < ranks_; ++r) {
       MPI_Recv(nullptr, 0, MPI_BYTE, r, kRequest, comm_, MPI_STATUS_IGNORE);
-      MPI_Send(&kStop, 1, MPI_INT64_T, r, kAssign, comm_);
+      MPI_Send(nullptr, 0, MPI_CHAR, r, kAssign, comm_);  // kStop
     }
   }
 
@@ -604,7 +645,7 @@ class Master {
   void local_worker() {
     for (int64_t i = take_next(); i != kStop; i = take_next()) {
       try {
-        RunImage image = compute_run(plan_.runs[static_cast<size_t>(i)]);
+        RunImage image = compute_run(assigned(plan_.runs[static_cast<size_t>(i)]));
         std::lock_guard lock(queue_mutex_);
         local_results_.push_back(std::move(image));
       } catch (const std::exception& e) {
@@ -699,7 +740,9 @@ class Master {
           MPI_Recv(nullptr, 0, MPI_BYTE, st.MPI_SOURCE, kRequest, comm_, MPI_STATUS_IGNORE);
         }
         const int64_t next = take_next();
-        MPI_Send(&next, 1, MPI_INT64_T, st.MPI_SOURCE, kAssign, comm_);
+        const std::vector<char> assignment =
+            next == kStop ? std::vector<char>{} : assignment_message(assigned(plan_.runs[static_cast<size_t>(next)]));
+        MPI_Send(assignment.data(), static_cast<int>(assignment.size()), MPI_CHAR, st.MPI_SOURCE, kAssign, comm_);
         if (next == kStop) --active;
       }
       {
@@ -797,47 +840,26 @@ class Master {
 
 int exit_code_for_signal(int signal) { return signal == SIGINT ? kExitInterrupted : kExitTerminated; }
 
-int agree_on_plan(const std::string& error, const EnsemblePlan* plan, const std::string& path, MPI_Comm comm) {
+int share_plan_verdict(const std::string& error, MPI_Comm comm) {
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
-  const int failed = error.empty() ? 0 : 1;
-  int any_failed = 0, rank0_failed = failed;
-  MPI_Allreduce(&failed, &any_failed, 1, MPI_INT, MPI_MAX, comm);
-  if (any_failed) {
-    // A reason every rank shares (bad YAML) is said once, by rank 0; a rank's own, by it.
-    MPI_Bcast(&rank0_failed, 1, MPI_INT, 0, comm);
-    if (failed && rank == 0) std::fprintf(stderr, "fallens: %s\n", error.c_str());
-    if (failed && rank != 0 && !rank0_failed) std::fprintf(stderr, "fallens: rank %d: %s; stopping the job\n", rank, error.c_str());
-    return kExitUsage;
-  }
-  std::string mine = plan->fingerprint, rank0 = mine;
-  auto length = static_cast<unsigned long long>(rank0.size());
-  MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
-  rank0.resize(static_cast<size_t>(length));
-  MPI_Bcast(rank0.data(), static_cast<int>(length), MPI_CHAR, 0, comm);
-  const int differs = mine != rank0 ? 1 : 0;
-  int any_differs = 0;
-  MPI_Allreduce(&differs, &any_differs, 1, MPI_INT, MPI_MAX, comm);
-  if (differs)
-    std::fprintf(stderr,
-                 "fallens: rank %d read another ensemble from '%s' than rank 0 (the file changed as the job "
-                 "started, or the ranks see different files); stopping the job\n",
-                 rank, path.c_str());
-  return any_differs ? kExitUsage : kExitOk;
+  int failed = error.empty() ? 0 : 1;
+  MPI_Bcast(&failed, 1, MPI_INT, 0, comm);
+  if (failed && rank == 0) std::fprintf(stderr, "fallens: %s\n", error.c_str());
+  return failed ? kExitUsage : kExitOk;
+}
+
+int serve_ensemble(MPI_Comm comm) {
+  // Workers leave signals to rank 0, which writes what has arrived before the job ends.
+  std::signal(SIGINT, SIG_IGN);
+  std::signal(SIGTERM, SIG_IGN);
+  worker_loop(comm);
+  int code = 0;
+  MPI_Bcast(&code, 1, MPI_INT, 0, comm);
+  return code;
 }
 
 int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_Comm comm) {
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  if (rank != 0) {
-    // Workers leave signals to rank 0, which writes what has arrived before the job ends.
-    std::signal(SIGINT, SIG_IGN);
-    std::signal(SIGTERM, SIG_IGN);
-    worker_loop(plan, comm);
-    int code = 0;
-    MPI_Bcast(&code, 1, MPI_INT, 0, comm);
-    return code;
-  }
   Master master(plan, options, comm);
   int code = kExitOk;
   try {

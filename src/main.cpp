@@ -373,6 +373,12 @@ int cmd_ensemble(int argc, char** argv) {
     MPI_Finalize();
     return kExitUsage;
   }
+  if (rank != 0) {  // the workers read nothing: rank 0 hands them each run with its scene
+    int code = share_plan_verdict("", MPI_COMM_WORLD);
+    if (code == kExitOk) code = serve_ensemble(MPI_COMM_WORLD);
+    MPI_Finalize();
+    return code;
+  }
   std::optional<EnsemblePlan> plan;
   std::string error;
   try {
@@ -396,12 +402,12 @@ int cmd_ensemble(int argc, char** argv) {
   } catch (const std::exception& e) {  // bad input
     error = e.what();
   }
-  int code = agree_on_plan(error, error.empty() ? &*plan : nullptr, path, MPI_COMM_WORLD);
+  int code = share_plan_verdict(error, MPI_COMM_WORLD);
   if (code == kExitOk) {
     try {
       code = run_ensemble(*plan, opt, MPI_COMM_WORLD);
-    } catch (const std::exception& e) {  // bad input found while starting: every rank knows, rank 0 says it
-      if (rank == 0) std::cerr << "fallens: " << e.what() << "\n";
+    } catch (const std::exception& e) {  // bad input found while starting
+      std::cerr << "fallens: " << e.what() << "\n";
       code = kExitUsage;
     }
   }

@@ -581,12 +581,23 @@ TEST(EnsemblePlan, ExpectedCostIsParticlesTimesSimulatedTime) {
   EXPECT_DOUBLE_EQ(plan.runs[1].expected_cost, 200 * 0.015);
 }
 
+// Every rank simulates a run from its scene's YAML (rank 0 sends no other): read back, it is the
+// plan's scene field for field, random walls, strips and a fixed-count aspect ratio included.
 TEST(EnsemblePlan, EachRunCarriesItsSceneAsYaml) {
   const EnsemblePlan plan = plan_of(kTiny +
                                     "  walls: {strips: [{y_s_h0: 0.5, width_d: 2, mu_w: 3}]}\n"
                                     "sweep: [{key: contacts.mu_w, values: [0.5, 2]}]\n");
-  for (const auto& run : plan.runs)
+  for (const auto& run : plan.runs) {
     EXPECT_EQ(scene_to_yaml(parse_scene_text(run.scene_yaml, "run.yaml")), run.scene_yaml);
+    EXPECT_TRUE(parse_scene_text(run.scene_yaml, "run.yaml") == run.scene) << run.scene_yaml;
+  }
+  const EnsemblePlan varied = plan_of(kTiny +
+                                      "sweep: [{key: walls, values: [{random: {amplitude: 0.3, correlation_length_d: 3}},"
+                                      " {strips: [{y_s_h0: 0.3, width_d: 2, mu_w: 2}]}]}]\n"
+                                      "aspect_ratio: {values: [1.3, 2.7], at: fixed_count}\nseeds: {count: 2, base: 77}\n");
+  ASSERT_EQ(varied.runs.size(), 8u);
+  for (const auto& run : varied.runs)
+    EXPECT_TRUE(parse_scene_text(run.scene_yaml, "run.yaml") == run.scene) << run.scene_yaml;
   EXPECT_NE(plan.runs[0].scene_yaml, plan.runs[1].scene_yaml);
 }
 

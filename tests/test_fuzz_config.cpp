@@ -177,10 +177,12 @@ TEST(FuzzConfig, EnsembleMutantsAreAcceptedOrRefusedByName) {
                            "ensembles/engraved-strip.yaml", "ensembles/wall-roughness.yaml"}) {
     const Tally t = sweep(kRoot + "/" + file, [](const std::string& yaml) {
       const EnsemblePlan plan = parse_ensemble_text(yaml, "mutant.yaml", kRoot + "/ensembles");
-      // What a run stores to be rerun alone; the first few runs stand for the rest.
+      // What a run stores to be rerun alone, and what every rank simulates: the scene read back
+      // from it is the plan's, field for field. The first few runs stand for the rest.
       std::vector<Scene> scenes;
       for (size_t r = 0; r < plan.runs.size() && r < 3; ++r) {
         EXPECT_EQ(scene_to_yaml(plan.runs[r].scene), plan.runs[r].scene_yaml);
+        EXPECT_TRUE(parse_scene_text(plan.runs[r].scene_yaml, "run.yaml") == plan.runs[r].scene) << plan.runs[r].scene_yaml;
         scenes.push_back(plan.runs[r].scene);
       }
       return scenes;

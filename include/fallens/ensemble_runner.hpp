@@ -1,6 +1,7 @@
 #pragma once
-// The ensemble engine: one MPI rank hands out independent runs of an EnsemblePlan and gathers
-// their results; every rank (rank 0 in a worker thread beside its MPI loop) simulates.
+// The ensemble engine: one MPI rank hands out independent runs of an EnsemblePlan, each with its
+// scene, and gathers their results; every rank (rank 0 in a worker thread beside its MPI loop)
+// simulates.
 // Each finished run is checkpointed at once as its own HDF5 file in OUTPUT.d/, so a killed job
 // loses only the runs in flight; the final file is assembled from the checkpoints by rank 0.
 #include <mpi.h>
@@ -31,15 +32,18 @@ struct EnsembleOptions {
   bool progress_tty = false;  // a live progress line instead of one log line per run
 };
 
-// Every rank reads the ensemble file itself, so before any run the ranks agree: if one could not
-// read or expand it (`error`, its reason; "" if it has `plan`) or read another plan than rank 0
-// (a file edited as the job started, node-local copies that differ), every rank returns
-// kExitUsage and the ranks concerned say why. Without it rank 0 waited forever for a rank that
-// had gone, or mixed another plan's runs into its file. Returns kExitOk on every rank otherwise.
-int agree_on_plan(const std::string& error, const EnsemblePlan* plan, const std::string& path, MPI_Comm comm);
+// Only rank 0 reads and expands the ensemble; the other ranks learn here whether it has a plan
+// (`error`: why not, "" if it has one). Returns kExitUsage on every rank, rank 0 having said
+// why, or kExitOk on every rank.
+int share_plan_verdict(const std::string& error, MPI_Comm comm);
 
-// Runs the plan (or its shard) on all ranks of `comm`; returns the process exit code on every rank.
+// Rank 0: runs the plan (or its shard) on all ranks of `comm`, handing the others each run's
+// scene; returns the process exit code, which every rank returns.
 int run_ensemble(const EnsemblePlan& plan, const EnsembleOptions& options, MPI_Comm comm);
+
+// The other ranks: simulate the runs rank 0 hands out, until it has no more; returns the exit
+// code rank 0 returns. They read no ensemble file and hold no plan.
+int serve_ensemble(MPI_Comm comm);
 
 // Combines shard files of one ensemble into `output`, as if the ensemble had run unsharded.
 // Returns kExitRunsFailed if some run failed or the shards lack runs (the file says complete = 0).

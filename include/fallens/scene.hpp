@@ -16,6 +16,7 @@ struct ParticleSpec {
   double diameter = 1.5e-3;  // m (the paper's aluminium beads)
   double density = 2700.0;   // kg/m^3; sets the mass unit only
   int64_t count = 1562;      // N, filled row by row on the lattice
+  friend bool operator==(const ParticleSpec&, const ParticleSpec&) = default;
 };
 
 struct ProtocolSpec {
@@ -30,6 +31,7 @@ struct ProtocolSpec {
   // to 0.07-0.09 m/s whatever v0. 0 leaves the relaxed velocities as they are.
   double v_rms_at_removal = 0.0;
   uint64_t seed = 1;
+  friend bool operator==(const ProtocolSpec&, const ProtocolSpec&) = default;
 };
 
 // Protection against inelastic collapse and the watchdog limits.
@@ -38,6 +40,7 @@ struct StabilitySpec {
   double overlap_tolerance = 1e-6;    // largest overlap allowed, in units of d
   double max_rate_per_particle = 1e6; // events per particle per time_unit() before a runaway
   int64_t max_events = 0;             // 0 = no limit
+  friend bool operator==(const StabilitySpec&, const StabilitySpec&) = default;
 };
 
 struct Scene {
@@ -59,6 +62,7 @@ struct Scene {
   // The natural time unit: the shortest of sqrt(d/g), d / v0 and d / v_rms_at_removal (those
   // that are set), 1 s if none is.
   [[nodiscard]] double time_unit() const;
+  friend bool operator==(const Scene&, const Scene&) = default;
 };
 
 // Height of one lattice row in m: s sqrt(3)/2, or s when the box is too narrow for odd rows.

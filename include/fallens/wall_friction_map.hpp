@@ -14,6 +14,7 @@ struct FrictionBand {
   double y_lo = 0.0;
   double y_hi = 0.0;
   ContactCoefficients coefficients;
+  friend bool operator==(const FrictionBand&, const FrictionBand&) = default;
 };
 
 class WallFrictionMap {
@@ -44,6 +45,7 @@ class WallFrictionMap {
   ContactCoefficients base_ = kElasticSmooth;
   std::vector<double> edges_;
   std::vector<ContactCoefficients> values_;  // values_[k] on [edges_[k], edges_[k+1])
+  friend bool operator==(const WallFrictionMap&, const WallFrictionMap&) = default;
 };
 
 }  // namespace fallens

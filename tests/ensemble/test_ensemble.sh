@@ -300,28 +300,22 @@ else
   echo "  (skipped: chattr +i is not supported here)"
 fi
 
-echo "== 5b. the ranks agree on the plan before any run"
-# A rank that cannot read the file (node-local storage) stops the job with its reason; it once
-# left rank 0 waiting for it forever. `timeout` turns such a hang into a failure.
-set +e
-out=$(timeout 120 mpirun -n 1 "$FALLENS" "$TINY" -o agree.h5 : -n 1 "$FALLENS" missing.yaml -o agree.h5 2>&1)
-code=$?
-set -e
-[ "$code" -eq 2 ] || fail "a rank without the file: expected exit 2, got $code: $out"
-[[ "$out" == *"fallens: rank 1: missing.yaml: cannot open ensemble file 'missing.yaml': No such file or directory; stopping the job"* ]] \
-  || fail "a rank without the file: $out"
-# A rank that reads another plan (the file edited as the job started) is not mixed in.
+echo "== 5b. only rank 0 reads the ensemble"
+# The workers get each run's scene from rank 0 and read no file: a worker started with a file it
+# cannot read (node-local storage), or with another ensemble (a file edited as the job started),
+# runs rank 0's plan, and the file equals the one-rank run's. `timeout` turns a hang into a failure.
 sed 's/eps: 0.99,/eps: 0.5,/' "$TINY" > other.yaml
 cmp -s "$TINY" other.yaml && fail "could not edit the tiny ensemble's eps"
-set +e
-out=$(timeout 120 mpirun -n 1 "$FALLENS" "$TINY" -o agree.h5 : -n 1 "$FALLENS" other.yaml -o agree.h5 2>&1)
-code=$?
-set -e
-[ "$code" -eq 2 ] || fail "a rank with another plan: expected exit 2, got $code: $out"
-[[ "$out" == *"fallens: rank 1 read another ensemble from 'other.yaml' than rank 0 (the file changed as the job started, or the ranks see different files); stopping the job"* ]] \
-  || fail "a rank with another plan: $out"
-[[ "$out" != *"[fallens] run"* ]] || fail "a run started before the ranks agreed"
-if [ -e agree.h5 ] || [ -e agree.h5.d ]; then fail "an output was written although the ranks disagreed"; fi
+for worker_input in missing.yaml other.yaml; do
+  rm -f agree.h5
+  set +e
+  out=$(timeout 120 mpirun -n 1 "$FALLENS" "$TINY" -o agree.h5 : -n 1 "$FALLENS" "$worker_input" -o elsewhere.h5 2>&1)
+  code=$?
+  set -e
+  [ "$code" -eq 0 ] || fail "a worker given $worker_input: expected exit 0, got $code: $out"
+  [ ! -e elsewhere.h5 ] || fail "a worker wrote its own output"
+  compare n1.h5 agree.h5 "$N_TINY"
+done
 
 echo "== 6. plan and bad input"
 plan=$("$FALLENS" plan "$TINY")
@@ -335,6 +329,7 @@ set -e
 # file, line and key (relative to scene:), the reason, and the run it was found in
 [ "${out%%$'\n'*}" = "fallens: bad.yaml:3: contacts.eps: must be in [0, 1], got 1.5 (run 0: seed=1)" ] \
   || fail "bad ensemble message: $out"
+[ "$(grep -c "contacts.eps" <<<"$out")" -eq 1 ] || fail "bad ensemble: said other than once, by rank 0: $out"
 
 echo "== 7. fallens summary"
 "$FALLENS" summary n1.h5 >sum.out 2>&1 || fail "summary exit $?: $(cat sum.out)"
