@@ -884,6 +884,8 @@ namespace {
 // An existing output that holds an ensemble's own runs (a shard, or an ensemble's output), not
 // an earlier merge: replacing it would lose runs that may exist nowhere else. Without this,
 // `fallens merge s*.h5` (the output forgotten) replaced the first shard with the others' runs.
+// Nor a file that is not HDF5 at all, which no merge wrote: `fallens merge ens.yaml s*.h5`
+// replaced the ensemble file.
 void refuse_to_replace_runs(const std::string& output) {
   ExistingOutput have;
   try {
@@ -892,6 +894,9 @@ void refuse_to_replace_runs(const std::string& output) {
   } catch (const h5::Error&) {
     return;  // not a file fallens can read as an ensemble's: replaced, like any other output
   }
+  if (have.kind == ExistingOutput::Kind::not_hdf5 && fs::file_size(output) > 0)
+    throw std::runtime_error("output '" + output + "' exists and is not an HDF5 file, as a merge's output would be: "
+                             "merge would replace it; name a new file first: fallens merge OUT.h5 SHARD.h5...");
   if (have.kind != ExistingOutput::Kind::ensemble || !have.holds_runs || have.merged) return;
   const std::string what = have.shard.empty() ? "the output of ensemble '" + have.ensemble + "'"
                                               : "shard " + have.shard + " of ensemble '" + have.ensemble + "'";

@@ -267,6 +267,11 @@ expect 2 "output 'sh.h5' is shard 0/2 of ensemble 'ens': merge would replace its
 expect 0 "merged 2 shards into m2.h5" -- "$FALLENS" merge m2.h5 sh.h5 sh1.h5
 expect 0 "merged 2 shards into m2.h5" -- "$FALLENS" merge m2.h5 sh.h5 sh1.h5  # an earlier merge is replaced
 expect 2 "output 'e.h5' is the output of ensemble 'ens': merge would replace its runs; name a new file first: fallens merge OUT.h5 SHARD.h5..." -- "$FALLENS" merge e.h5 sh.h5 sh1.h5
+# Nor a file that is not HDF5 (the ensemble file, named first by mistake); an empty file may go.
+expect 2 "output 'ens.yaml' exists and is not an HDF5 file, as a merge's output would be: merge would replace it; name a new file first: fallens merge OUT.h5 SHARD.h5..." -- "$FALLENS" merge ens.yaml sh.h5 sh1.h5
+grep -q "scene_file" ens.yaml || fail "merge changed the ensemble file"
+: > empty.h5
+expect 0 "merged 2 shards into empty.h5" -- "$FALLENS" merge empty.h5 sh.h5 sh1.h5
 # A run in two shards is named with both files; a shard given twice, as such.
 cp sh1.h5 again.h5
 expect 2 "run 000001 is in two shards, 'sh1.h5' and 'again.h5': merge takes each shard of one ensemble once" -- "$FALLENS" merge m.h5 sh1.h5 again.h5
