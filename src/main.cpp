@@ -141,6 +141,8 @@ void print_run_summary(const RunResult& r, const Scene& scene, const std::string
   // The fit's standard errors treat the residuals as independent; they are a smooth misfit
   // (lag-1 correlation 0.99 in the paper's scene), and seeds scatter Gamma 6-9 times more
   // than one run's error says. So they are not shown as the error of Gamma.
+  if (!scene.protocol.remove_piston && !r.top.t.empty())
+    std::printf("Gamma           not fitted (protocol.remove_piston is false: the pile does not fall)\n");
   if (r.fall.points > 0) {
     std::printf("Gamma           %.4f  (fit to t = %.3f s, S0 = %.2f; fit s.e. %.4f, assuming independent residuals)\n"
                 "K mu_w          %.4f  (Eq. 7; fit s.e. %.4f)\n"

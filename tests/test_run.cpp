@@ -140,6 +140,21 @@ TEST(RunScene, NothingAskedNothingMeasured) {
   EXPECT_GT(r.pair_collisions, 1000);
 }
 
+// Eq. 7 fits a fall: a pile kept on its piston has none (found by review: a settling pile's fit
+// read Gamma 0.02 and K mu_w 4.2).
+TEST(RunScene, APileKeptOnItsPistonHasNoFallFit) {
+  Scene scene = small_scene(false);
+  scene.measure.top.enabled = true;
+  scene.protocol.remove_piston = false;
+  const RunResult r = run_scene(scene);
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_FALSE(r.top.t.empty());  // the top is still measured
+  EXPECT_EQ(r.fall.points, 0);
+  EXPECT_TRUE(std::isnan(r.fall.gamma));
+  EXPECT_TRUE(std::isnan(r.fall.K_mu_w));
+  EXPECT_TRUE(std::isnan(r.fall.gamma_half));
+}
+
 TEST(RunScene, ProgressReportsChangeNothing) {
   const Scene scene = small_scene(true);
   const RunResult plain = run_scene(scene);
