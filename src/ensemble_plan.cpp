@@ -315,6 +315,34 @@ double width_for_aspect(Scene scene, double target) {
   return best_width;
 }
 
+// Points whose scenes are the same (their first runs compared, which share the first seed; the
+// name aside): the value that tells them apart changes nothing, and the ensemble would average
+// one scene under two labels. Found by review: a sweep of contacts.mu_w over a scene that sets
+// walls.mu_w ran three identical points; so do 0.5 and 0.50, or two aspect ratios that round to
+// the same lattice.
+void require_distinct_scenes(const Reader& r, const std::vector<Dimension>& dims, const EnsemblePlan& plan,
+                             bool zip) {
+  std::unordered_map<std::string, int64_t> seen;
+  for (int64_t point = 0; point < plan.points; ++point) {
+    Scene scene = plan.runs[static_cast<size_t>(point * plan.seeds_per_point)].scene;
+    scene.name.clear();
+    const auto [first, fresh] = seen.emplace(scene_to_yaml(scene), point);
+    if (fresh) continue;
+    const auto at = point_indices(dims, point, zip), earlier = point_indices(dims, first->second, zip);
+    size_t k = 0;
+    while (at[k] == earlier[k]) ++k;  // two points differ in some index
+    const auto shown = [&](const std::vector<size_t>& indices) {
+      const std::string text = point_label(dims, indices).shown;
+      return text.substr(0, text.size() - 2);
+    };
+    r.fail(dims[k].text_items[at[k]],
+           "point " + std::to_string(point) + " (" + shown(at) + ") runs the same scene as point " +
+               std::to_string(first->second) + " (" + shown(earlier) +
+               "): this value changes nothing (another key of the scene overrides it, as walls.mu_w does "
+               "contacts.mu_w; it is the same number written otherwise; or an aspect ratio rounds to the same lattice)");
+  }
+}
+
 class Expander {
  public:
   explicit Expander(const Expansion& e) : e_(e) {}
@@ -553,6 +581,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
       plan.runs.push_back(std::move(run));
     }
   }
+  require_distinct_scenes(r, e.dims, plan, zip);
   // Gamma and K mu_w come from the top's fit: without it every run's is NaN, and the target
   // would never be reached (each point would run all its seeds while seeming to aim lower).
   if (plan.target)

@@ -581,6 +581,20 @@ TEST(EnsemblePlan, ExpectedCostIsParticlesTimesSimulatedTime) {
   EXPECT_DOUBLE_EQ(plan.runs[1].expected_cost, 200 * 0.015);
 }
 
+// A value that changes nothing would average one scene under two labels (found by review).
+TEST(EnsemblePlan, PointsThatRunTheSameSceneAreRefused) {
+  const std::string why = ": this value changes nothing (another key of the scene overrides it, as walls.mu_w does "
+                          "contacts.mu_w; it is the same number written otherwise; or an aspect ratio rounds to the same lattice)";
+  EXPECT_EQ(error_of(kTiny + "  walls: {mu_w: 0.5}\nsweep: [{key: contacts.mu_w, values: [0, 1.0, 2.0]}]\n"),
+            "ens.yaml:6: sweep[0].values[1]: point 1 (contacts.mu_w=1.0) runs the same scene as point 0 (contacts.mu_w=0)" + why);
+  EXPECT_EQ(error_of(kTiny + "sweep: [{key: contacts.eps, values: [0.5, 0.50]}]\n"),
+            "ens.yaml:5: sweep[0].values[1]: point 1 (contacts.eps=0.50) runs the same scene as point 0 (contacts.eps=0.5)" + why);
+  EXPECT_EQ(error_of(kTiny + "aspect_ratio: {values: [1.0, 1.02]}\n"),
+            "ens.yaml:5: aspect_ratio.values[1]: point 1 (aspect_ratio=1.02) runs the same scene as point 0 (aspect_ratio=1.0)" + why);
+  // Values that do change the scene are points of their own.
+  EXPECT_EQ(plan_of(kTiny + "sweep: [{key: contacts.mu_w, values: [0, 1.0, 2.0]}]\n").points, 3);
+}
+
 // Every rank simulates a run from its scene's YAML (rank 0 sends no other): read back, it is the
 // plan's scene field for field, random walls, strips and a fixed-count aspect ratio included.
 TEST(EnsemblePlan, EachRunCarriesItsSceneAsYaml) {
