@@ -122,12 +122,8 @@ std::string value_with_error(double v, double err, int digits = 4) {
   return buf;
 }
 
-// A point's label (its id if it has none) within `width` columns, cut with "..." if longer.
-std::string shown_label(const PointSummary& p, size_t width) {
-  std::string label = p.label.empty() ? std::to_string(p.point) : p.label;
-  if (label.size() > width) label = label.substr(0, width - 3) + "...";
-  return label;
-}
+// A point's label, or its id if it has none.
+std::string label_of(const PointSummary& p) { return p.label.empty() ? std::to_string(p.point) : p.label; }
 
 }  // namespace
 
@@ -192,10 +188,18 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
 }
 
 std::string format_summary(const EnsembleSummary& s) {
-  constexpr size_t kMaxLabel = 28;  // keeps a row within 100 columns
+  // Labels are shown whole up to kMaxLabel characters (a row within 100 columns). Past it
+  // the rows name points by id and a legend gives the labels: cut to a width, the three
+  // wall-roughness points with mu_w = 1 all read "contacts.mu_w=1.0, walls=...".
+  constexpr size_t kMaxLabel = 28;
   size_t label_width = 5;
-  for (const PointSummary& p : s.points) label_width = std::max(label_width, p.label.size());
-  label_width = std::min(label_width, kMaxLabel);
+  for (const PointSummary& p : s.points) label_width = std::max(label_width, label_of(p).size());
+  const bool by_id = label_width > kMaxLabel;
+  const auto row_name = [by_id](const PointSummary& p) { return by_id ? "point " + std::to_string(p.point) : label_of(p); };
+  if (by_id) {
+    label_width = 5;
+    for (const PointSummary& p : s.points) label_width = std::max(label_width, row_name(p).size());
+  }
 
   std::string out;
   char line[256];
@@ -203,7 +207,7 @@ std::string format_summary(const EnsembleSummary& s) {
                 "ok/runs", "Gamma", "K mu_w", "stable<h0/2", "alpha");
   out += line;
   for (const PointSummary& p : s.points) {
-    const std::string label = shown_label(p, label_width);
+    const std::string label = row_name(p);
     const std::string runs = std::to_string(p.ok_runs) + "/" + std::to_string(p.runs);
     // Out of the stable cracks with a height: those without one are listed below the table.
     const int64_t placed = p.stable_cracks - p.stable_without_height;
@@ -222,12 +226,14 @@ std::string format_summary(const EnsembleSummary& s) {
         value_with_error(p.K_mu_w_mean, p.K_mu_w_stderr).c_str(), stable.c_str(), alpha.c_str());
     out += line;
   }
+  if (by_id)
+    for (const PointSummary& p : s.points) out += "  " + row_name(p) + ": " + label_of(p) + "\n";
   for (const PointSummary& p : s.points) {
     if (p.cracks_without_height == 0) continue;
     std::snprintf(line, sizeof line,
                   "  %s: cracks without a height %" PRId64 " (stable %" PRId64 ", lasting %" PRId64
                   ") left out\n",
-                  shown_label(p, label_width).c_str(), p.cracks_without_height,
+                  row_name(p).c_str(), p.cracks_without_height,
                   p.stable_without_height, p.lasting_without_height);
     out += line;
   }
@@ -255,7 +261,7 @@ std::string format_summary(const EnsembleSummary& s) {
     const auto& se = p.gamma_stderr_history;
     if (se.empty()) continue;
     std::snprintf(line, sizeof line, "  se(Gamma) %-*s %.2g after %.3g CPU s -> %.2g after %.3g CPU s\n",
-                  int(label_width), shown_label(p, label_width).c_str(),
+                  int(label_width), row_name(p).c_str(),
                   se.front(), p.cumulative_cpu_seconds.front(), se.back(), p.cumulative_cpu_seconds.back());
     out += line;
   }
@@ -264,7 +270,7 @@ std::string format_summary(const EnsembleSummary& s) {
   for (const PointSummary& p : s.points) {
     if (!std::isfinite(p.window_shift_mean)) continue;
     std::snprintf(line, sizeof line, "  window    %-*s Gamma changes by %s with half the fit window\n",
-                  int(label_width), shown_label(p, label_width).c_str(),
+                  int(label_width), row_name(p).c_str(),
                   value_with_error(p.window_shift_mean, p.window_shift_stderr, 3).c_str());
     out += line;
   }
@@ -272,7 +278,7 @@ std::string format_summary(const EnsembleSummary& s) {
   // and the fit's alone, which is low; a row above shows the first when there is one.
   for (const PointSummary& p : s.points) {
     if (!p.psd_alpha_valid) continue;
-    const std::string shown = shown_label(p, label_width);
+    const std::string shown = row_name(p);
     if (std::isfinite(p.psd_alpha_jackknife_stderr))
       std::snprintf(line, sizeof line,
                     "  se(alpha) %-*s %#.2g jackknife over %" PRId64 " runs (fit alone %#.2g)\n",

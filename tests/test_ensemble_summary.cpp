@@ -657,7 +657,7 @@ EnsembleSummary rich_summary(std::vector<RunResult>& storage, AspectEnsemble& a)
   storage[0].pressure.total_series = sinusoid(512, 1e-3, 1.0, 90.0);
   storage[0].cracks = {crack(std::nan(""), true)};  // a crack without a height
   a.records.push_back({int64_t(a.results.size()), 7, &storage[0]});  // one run: NaN stderr
-  a.points.push_back({7, "a point with a long label that the terminal table will shorten"});
+  a.points.push_back({7, "a point with a long label that the terminal table names by its id"});
   a.points.push_back({12345, "empty"});  // five digits, no runs
   const std::vector<double> left_out_cpu{1.5};  // a run a target left out
   return summarize(a.records, a.points, {}, left_out_cpu);
@@ -747,8 +747,8 @@ TEST_F(SummaryFile, ASummaryWithoutTheLaterFiguresReadsWithNaN) {
   const PointSummary& p0 = back.points[0];
   ASSERT_TRUE(p0.psd_alpha_valid);
   char line[128];
-  std::snprintf(line, sizeof line, "\n  se(alpha) %-28s %#.2g fit alone (no jackknife)\n",
-                p0.label.c_str(), p0.psd_alpha_stderr);
+  std::snprintf(line, sizeof line, "\n  se(alpha) %-11s %#.2g fit alone (no jackknife)\n", "point 0",
+                p0.psd_alpha_stderr);  // rows by id: the rich summary has a label of over 28 characters
   EXPECT_NE(format_summary(back).find(line), std::string::npos) << format_summary(back);
 }
 
@@ -783,23 +783,24 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   // header, points, one line for the point with a crack without a height, fit, the point the
   // weighted fit left out, one error-against-CPU-time line per point with a history, one line
   // of the fit window's share per point with one, of the errors of alpha per point with an
-  // alpha, totals and the CPU of the run a target left out
-  EXPECT_EQ(lines, 1 + 5 + 1 + 1 + 1 + with_history + with_window + with_alpha + 1 + 1);
+  // alpha, totals and the CPU of the run a target left out; a label longer than 28 characters
+  // names every row by id, and a legend line per point gives the labels
+  EXPECT_EQ(lines, 1 + 5 + 5 + 1 + 1 + 1 + with_history + with_window + with_alpha + 1 + 1);
   // alpha's row shows the jackknife error; its own line both, or the fit's alone for one run.
   const PointSummary &p0 = s.points[0], &p7 = s.points[3];
   char alpha[128];
   std::snprintf(alpha, sizeof alpha, "%.2f +- %.2f\n", p0.psd_alpha, p0.psd_alpha_jackknife_stderr);
   EXPECT_NE(text.find(alpha), std::string::npos) << text;
-  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %#.2g jackknife over 3 runs (fit alone %#.2g)\n",
-                p0.label.c_str(), p0.psd_alpha_jackknife_stderr, p0.psd_alpha_stderr);
+  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-11s %#.2g jackknife over 3 runs (fit alone %#.2g)\n",
+                "point 0", p0.psd_alpha_jackknife_stderr, p0.psd_alpha_stderr);
   EXPECT_NE(text.find(alpha), std::string::npos) << text;
-  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-28s %#.2g fit alone (no jackknife)\n",
-                "a point with a long label...", p7.psd_alpha_stderr);
+  std::snprintf(alpha, sizeof alpha, "\n  se(alpha) %-11s %#.2g fit alone (no jackknife)\n",
+                "point 7", p7.psd_alpha_stderr);
   EXPECT_NE(text.find(alpha), std::string::npos) << text;
   EXPECT_NE(text.find("K mu_w = 0.1200 +- 0.0000 over 3 points, weighted\n  left out of it: 1 "
                       "points without a standard error of Gamma (e.g. one run)\n"),
             std::string::npos) << text;
-  EXPECT_NE(text.find("\n  a point with a long label...: cracks without a height 1 (stable 1, "
+  EXPECT_NE(text.find("\n  point 7: cracks without a height 1 (stable 1, "
                       "lasting 0) left out\n"),
             std::string::npos) << text;
   char error_line[64];
@@ -811,7 +812,9 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   std::snprintf(gamma, sizeof gamma, "%.4f +- %.4f", s.points[0].gamma_mean,
                 s.points[0].gamma_stderr);
   EXPECT_NE(text.find(gamma), std::string::npos);
-  EXPECT_NE(text.find("a point with a long label..."), std::string::npos);
+  EXPECT_NE(text.find("\n  point 7: a point with a long label that the terminal table names by its id\n  point 12345: empty\n"),
+            std::string::npos) << text;
+  EXPECT_EQ(text.find("..."), std::string::npos) << text;
   EXPECT_NE(text.find("K mu_w = 0.1200"), std::string::npos);
   EXPECT_NE(text.find("runs: 10 (0 failed), CPU 10.0 s; cracks 10, lasting 5 (3 below h0/2)\n"),
             std::string::npos) << text;
@@ -824,5 +827,25 @@ TEST(FormatSummary, OneRowPerPointThenFitAndTotals) {
   EXPECT_LE(widest, 100u);
 }
 
+// Labels are shown whole, however alike, up to 28 characters; past it the rows name points by id
+// and a legend gives each label (cut to 28 characters, the wall-roughness points read alike).
+TEST(FormatSummary, LabelsAreShownWholeOrByIdWithALegend) {
+  const std::vector<RunResult> runs{fall_run(0.8, 2.0), fall_run(0.9, 2.0)};
+  const std::vector<RunRecord> rec{{0, 0, &runs[0]}, {1, 1, &runs[1]}};
+  const std::string a = "mu_w=1.0, walls=random-0.25", b = "mu_w=1.0, walls=random-0.5";
+  const std::vector<PointInfo> short_labels{{0, a}, {1, b}};
+  const std::string whole = format_summary(summarize(rec, short_labels));
+  EXPECT_NE(whole.find("\n" + a + "  "), std::string::npos) << whole;
+  EXPECT_NE(whole.find("\n" + b + "   "), std::string::npos) << whole;
+  const std::string long_label = "contacts.mu_w=1.0, walls=random-0.25";
+  const std::vector<PointInfo> one_long{{0, long_label}, {1, b}};
+  const std::string by_id = format_summary(summarize(rec, one_long));
+  EXPECT_NE(by_id.find("\npoint 0 "), std::string::npos) << by_id;
+  EXPECT_NE(by_id.find("\npoint 1 "), std::string::npos) << by_id;
+  EXPECT_NE(by_id.find("\n  point 0: " + long_label + "\n  point 1: " + b + "\n"), std::string::npos) << by_id;
+  EXPECT_EQ(by_id.find("..."), std::string::npos) << by_id;
+}
+
 }  // namespace
 }  // namespace fallens
+
