@@ -252,7 +252,7 @@ std::string format_summary(const EnsembleSummary& s) {
   } else {
     std::snprintf(
         line, sizeof line,
-        "aspect-ratio fit: none (needs >= 2 points with Gamma and distinct S0; %d usable)\n",
+        "aspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; %d usable)\n",
         s.aspect_fit.points);
     out += line;
   }

@@ -846,6 +846,18 @@ TEST(FormatSummary, LabelsAreShownWholeOrByIdWithALegend) {
   EXPECT_EQ(by_id.find("..."), std::string::npos) << by_id;
 }
 
+// Points at one S0 (another value swept beside the aspect ratio) give no fit, and the table says
+// why: it said "needs >= 2 points ... distinct S0; 6 usable" (found by review).
+TEST(FormatSummary, NoAspectFitSaysPointsShareAnS0) {
+  const std::vector<RunResult> runs{fall_run(0.8, 2.0), fall_run(0.9, 2.0)};
+  const std::vector<RunRecord> rec{{0, 0, &runs[0]}, {1, 1, &runs[1]}};
+  const std::vector<PointInfo> pts{{0, "mu_w=1"}, {1, "mu_w=0.5"}};
+  const EnsembleSummary e = summarize(rec, pts);
+  EXPECT_FALSE(e.aspect_fit_valid);
+  EXPECT_NE(format_summary(e).find("\naspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; 2 usable)\n"),
+            std::string::npos) << format_summary(e);
+}
+
 }  // namespace
 }  // namespace fallens
 
