@@ -607,8 +607,8 @@ class Master {
         throw std::runtime_error("'" + dir_.string() +
                                  "' holds files that are not an ensemble's checkpoints (it has no "
                                  "fingerprint): remove it or choose another output");
-      if (!opt_.resume)
-        throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of an unfinished ensemble: pass --resume to continue it, or remove the directory");
+      // Whose checkpoints they are first: advising --resume for another ensemble's (this one
+      // edited since) led only to the next refusal (found by review).
       std::ifstream in(stamp);
       std::string have;
       std::getline(in, have);
@@ -617,8 +617,11 @@ class Master {
         if (space != std::string::npos && have.substr(0, space) == info.fingerprint)
           throw std::runtime_error("'" + dir_.string() + "' holds the checkpoints of " + have.substr(space + 1) +
                                    " of this ensemble, not of " + shard + ": give each shard its own output");
-        throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of a different ensemble; remove it or choose another output");
+        throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of a different ensemble (or of this one before "
+                                 "it or its scene file changed); remove it or choose another output");
       }
+      if (!opt_.resume)
+        throw std::runtime_error("'" + dir_.string() + "' holds checkpoints of an unfinished ensemble: pass --resume to continue it, or remove the directory");
       return;
     }
     fs::create_directories(dir_);

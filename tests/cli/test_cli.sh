@@ -103,6 +103,15 @@ kill -s TERM "$pid"
 wait_exit "$pid"
 [ "$got" -eq 143 ] || fail "an ensemble started with SIGINT ignored: SIGTERM gave exit $got, expected 143: $(cat ignored-ens.out)"
 echo "ok: an ensemble's ignored SIGINT stays ignored"
+# Its checkpoint directory stays (a stamp, no run yet): the advice fits whose checkpoints they are.
+[ -f ignored-ens.h5.d/fingerprint ] || fail "the stopped ensemble left no checkpoint directory"
+expect 2 "'ignored-ens.h5.d' holds checkpoints of an unfinished ensemble: pass --resume to continue it, or remove the directory" -- "$FALLENS" long-ens.yaml -o ignored-ens.h5
+sed 's/t_end: 5/t_end: 4/' long.yaml > long4.yaml
+printf 'scene_file: long4.yaml\nseeds: [1]\n' > long4-ens.yaml
+cp -r ignored-ens.h5.d edited.h5.d
+for resume in "" --resume; do
+  expect 2 "'edited.h5.d' holds checkpoints of a different ensemble (or of this one before it or its scene file changed); remove it or choose another output" -- "$FALLENS" long4-ens.yaml -o edited.h5 $resume
+done
 # Job control gives each background job its own process group, with SIGINT as it was.
 set -m
 for sig in INT:130 TERM:143; do
