@@ -690,6 +690,13 @@ void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::No
   node.reset(root);  // reset rebinds; operator= would overwrite the root's content
   std::string prefix;
   for (size_t k = 0; k < parts.size(); ++k) {
+    // `measure: all` reads as every measurement listed: a setting below it refines or drops one
+    // (`measure.snapshots: false` over a base scene's `measure: all` was refused).
+    if (k == 1 && parts[0] == "measure" && node.IsScalar() && node.Scalar() == "all") {
+      YAML::Node every(YAML::NodeType::Map);
+      for (const std::string_view key : kMeasureKeys) every[std::string(key)] = YAML::Node(YAML::NodeType::Map);
+      node = every;
+    }
     // `top: true` reads as `top: {}` (listed): a setting below it refines it.
     bool on = false;
     if (k == 2 && parts[0] == "measure" && node.IsScalar() && YAML::convert<bool>::decode(node, on) && on)

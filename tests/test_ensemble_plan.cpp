@@ -581,6 +581,21 @@ TEST(EnsemblePlan, ExpectedCostIsParticlesTimesSimulatedTime) {
   EXPECT_DOUBLE_EQ(plan.runs[1].expected_cost, 200 * 0.015);
 }
 
+// `measure: all` in the base scene reads as every measurement listed, so that a setting can drop
+// or refine one of them (it was refused: "'measure' is 'all', not a mapping").
+TEST(EnsemblePlan, SettingsRefineAMeasureAll) {
+  const std::string all = kTiny + "  measure: all\n";
+  const Scene dropped = plan_of(all + "set: {measure.snapshots: false}\n").runs.at(0).scene;
+  EXPECT_FALSE(dropped.measure.snapshots.enabled);
+  EXPECT_TRUE(dropped.measure.packing.enabled && dropped.measure.pressure.enabled && dropped.measure.top.enabled &&
+              dropped.measure.cracks.enabled && dropped.measure.energy.enabled);
+  const Scene refined = plan_of(all + "set: {measure.energy.dt: 2e-3}\n").runs.at(0).scene;
+  Scene expected = plan_of(all).runs.at(0).scene;
+  EXPECT_NE(expected.measure.energy.dt, 2e-3);
+  expected.measure.energy.dt = 2e-3;
+  EXPECT_TRUE(refined == expected) << scene_to_yaml(refined);
+}
+
 // A value that changes nothing would average one scene under two labels (found by review).
 TEST(EnsemblePlan, PointsThatRunTheSameSceneAreRefused) {
   const std::string why = ": this value changes nothing (another key of the scene overrides it, as walls.mu_w does "
