@@ -518,9 +518,8 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   for (size_t k = 0; k < e.dims.size(); ++k) {
     const auto n = static_cast<int64_t>(e.dims[k].texts.size());
     if (zip && k > 0 && n != plan.points)
-      r.fail(e.dims[k].values_item, "zip needs equally long value lists: " +
-                                        std::to_string(plan.points) + " before this one, " +
-                                        std::to_string(n) + " here");
+      r.fail(e.dims[k].values_item, "zip needs equally long value lists: " + std::to_string(plan.points) + " in " +
+                                        e.dims[0].values_item.path + ", " + std::to_string(n) + " here");
     if (!zip && plan.points > kMaxRuns / n)
       r.fail(root, "the sweep has more than " + std::to_string(kMaxRuns) + " points");
     plan.points = zip ? n : plan.points * n;

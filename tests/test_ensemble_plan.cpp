@@ -398,7 +398,10 @@ TEST(EnsemblePlan, AKeySetTooDeepIsReportedAtItsKey) {
 TEST(EnsemblePlan, EnsembleLevelErrors) {
   EXPECT_EQ(error_of(kTiny + "combine: zip\nsweep:\n  - {key: gravity, values: [1, 2]}\n"
                              "  - {key: contacts.mu, values: [1, 2, 3]}\n"),
-            "ens.yaml:8: sweep[1].values: zip needs equally long value lists: 2 before this one, 3 here");
+            "ens.yaml:8: sweep[1].values: zip needs equally long value lists: 2 in sweep[0].values, 3 here");
+  // The aspect ratio is the first list when there is one (it said "1 before this one").
+  EXPECT_EQ(error_of(kTiny + "combine: zip\naspect_ratio: {values: [2]}\nsweep:\n  - {key: contacts.mu, values: [1, 2, 3, 4]}\n"),
+            "ens.yaml:8: sweep[0].values: zip needs equally long value lists: 1 in aspect_ratio.values, 4 here");
   EXPECT_EQ(error_of(kTiny + "combine: cross\n"), "ens.yaml:5: combine: must be product or zip, got 'cross'");
   EXPECT_EQ(error_of(kTiny + "seeds: {count: 0}\n"), "ens.yaml:5: seeds.count: must be in [1, 1000000], got 0");
   EXPECT_EQ(error_of(kTiny + "seeds: [1, 2, 1]\n"), "ens.yaml:5: seeds[2]: duplicate seed 1");
