@@ -36,8 +36,9 @@ constexpr std::string_view kSweepKeys[] = {"key", "values", "labels"};
 constexpr std::string_view kTargetKeys[] = {"quantity", "value"};
 
 // Beyond this an ensemble is a typo (a product over long lists), and expanding it would take
-// minutes before anything runs: 10^4 seeds of the paper's scene expand in 1.4 s and 43 MB here
-// (session 19), so the bound costs about 2.5 minutes and 4 GB on every rank.
+// minutes before anything runs: 10^5 seeds of the paper's scene expand in 12.3 s and 317 MB here
+// (session 20), so the bound costs about 2 minutes and 3 GB, on rank 0 alone (the other ranks
+// are handed each run's scene and hold no plan).
 constexpr int64_t kMaxRuns = 1'000'000;
 
 // One key set to a value from the ensemble file. The node itself is found again in each fresh
