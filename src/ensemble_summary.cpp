@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -211,9 +212,12 @@ void validate(const SummaryOptions& o) {
     throw std::invalid_argument("summarize: the slope fit band must be positive");
 }
 
-void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
+// The aspect-ratio fit over the points `members` (indices into e.points), as documented at
+// EnsembleSummary::aspect_fit.
+AspectGroupFit fit_aspect_ratios(const EnsembleSummary& e, std::span<const double> S0_sd,
+                                 std::span<const size_t> members) {
   std::vector<double> S0, gamma, err, sd;
-  for (size_t i = 0; i < e.points.size(); ++i) {
+  for (const size_t i : members) {
     const PointSummary& p = e.points[i];
     if (std::isfinite(p.gamma_mean) && p.gamma_mean > 0.0 && std::isfinite(p.S0_mean)) {
       S0.push_back(p.S0_mean);
@@ -222,13 +226,12 @@ void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
       sd.push_back(S0_sd[i]);
     }
   }
-  e.aspect_fit = {nan, nan, int(S0.size())};
-  e.aspect_fit_valid = e.aspect_fit_weighted = false;
-  e.aspect_fit_points_without_error = 0;
-  if (S0.size() < 2) return;
+  AspectGroupFit out;
+  out.fit = {nan, nan, int(S0.size())};
+  if (S0.size() < 2) return out;
   for (size_t i = 0; i < S0.size(); ++i)
     for (size_t j = i + 1; j < S0.size(); ++j)
-      if (std::abs(S0[i] - S0[j]) <= sd[i] + sd[j]) return;
+      if (std::abs(S0[i] - S0[j]) <= sd[i] + sd[j]) return out;
 
   // Weighted by the points that have an error. A point without one (a single run: NaN) has no
   // weight a least-squares fit could give it: equal weights for all would give it, and a point
@@ -242,13 +245,48 @@ void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
       wgamma.push_back(gamma[i]);
       werr.push_back(err[i]);
     }
-  const bool weighted = wS0.size() >= 2;
-  const ExpFit fit = weighted ? fit_K_mu_w_across_aspect_ratios(wS0, wgamma, werr)
-                              : fit_K_mu_w_across_aspect_ratios(S0, gamma, {});
-  e.aspect_fit = fit;
-  e.aspect_fit_valid = std::isfinite(fit.K_mu_w);
-  e.aspect_fit_weighted = weighted;
-  e.aspect_fit_points_without_error = weighted ? int64_t(S0.size() - wS0.size()) : 0;
+  out.weighted = wS0.size() >= 2;
+  out.fit = out.weighted ? fit_K_mu_w_across_aspect_ratios(wS0, wgamma, werr)
+                         : fit_K_mu_w_across_aspect_ratios(S0, gamma, {});
+  out.valid = std::isfinite(out.fit.K_mu_w);
+  out.points_without_error = out.weighted ? int64_t(S0.size() - wS0.size()) : 0;
+  return out;
+}
+
+// The label a point's aspect-ratio group is known by: what follows "aspect_ratio=VALUE, " (the
+// plan puts the aspect ratio first, and its value is a number, with no comma), or nothing for a
+// label without it.
+std::optional<std::string> aspect_group_of(const std::string& label) {
+  constexpr std::string_view kAspect = "aspect_ratio=";
+  if (!label.starts_with(kAspect)) return std::nullopt;
+  const size_t comma = label.find(", ");
+  return comma == std::string::npos ? std::string() : label.substr(comma + 2);
+}
+
+void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
+  std::vector<size_t> all(e.points.size());
+  std::iota(all.begin(), all.end(), size_t{0});
+  const AspectGroupFit whole = fit_aspect_ratios(e, S0_sd, all);
+  e.aspect_fit = whole.fit;
+  e.aspect_fit_valid = whole.valid;
+  e.aspect_fit_weighted = whole.weighted;
+  e.aspect_fit_points_without_error = whole.points_without_error;
+
+  std::vector<std::string> groups;
+  std::map<std::string, std::vector<size_t>> members;
+  for (size_t i = 0; i < e.points.size(); ++i) {
+    const std::optional<std::string> group = aspect_group_of(e.points[i].label);
+    if (!group) return;
+    auto [at, fresh] = members.try_emplace(*group);
+    if (fresh) groups.push_back(*group);
+    at->second.push_back(i);
+  }
+  if (groups.size() < 2) return;
+  for (const std::string& group : groups) {
+    AspectGroupFit fit = fit_aspect_ratios(e, S0_sd, members.at(group));
+    fit.group = group;
+    e.aspect_group_fits.push_back(std::move(fit));
+  }
 }
 
 }  // namespace

@@ -141,6 +141,18 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   g.set_attr("aspect_fit_points", s.aspect_fit.points);
   g.set_attr("aspect_fit_weighted", int64_t{s.aspect_fit_weighted ? 1 : 0});
   g.set_attr("aspect_fit_points_without_error", s.aspect_fit_points_without_error);
+  g.set_attr("aspect_group_count", static_cast<int64_t>(s.aspect_group_fits.size()));
+  for (size_t k = 0; k < s.aspect_group_fits.size(); ++k) {
+    const AspectGroupFit& a = s.aspect_group_fits[k];
+    h5::Group ag = g.create_group("aspect_groups/" + point_group_name(static_cast<int64_t>(k)));
+    ag.set_attr("group", a.group);
+    ag.set_attr("valid", int64_t{a.valid ? 1 : 0});
+    ag.set_attr("K_mu_w", a.fit.K_mu_w);
+    ag.set_attr("K_mu_w_stderr", a.fit.K_mu_w_stderr);
+    ag.set_attr("points", a.fit.points);
+    ag.set_attr("weighted", int64_t{a.weighted ? 1 : 0});
+    ag.set_attr("points_without_error", a.points_without_error);
+  }
 
   std::vector<double> table;
   table.reserve(s.points.size() * kTableWidth);
@@ -170,6 +182,20 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
   s.aspect_fit.points = static_cast<int>(g.attr_int("aspect_fit_points"));
   s.aspect_fit_weighted = g.attr_int("aspect_fit_weighted") != 0;
   s.aspect_fit_points_without_error = g.attr_int("aspect_fit_points_without_error");
+  // Files written before 0.5.3 have no aspect groups.
+  const int64_t groups = g.has_attr("aspect_group_count") ? g.attr_int("aspect_group_count") : 0;
+  for (int64_t k = 0; k < groups; ++k) {
+    const h5::Group ag = g.open_group("aspect_groups/" + point_group_name(k));
+    AspectGroupFit a;
+    a.group = ag.attr_string("group");
+    a.valid = ag.attr_int("valid") != 0;
+    a.fit.K_mu_w = ag.attr_double("K_mu_w");
+    a.fit.K_mu_w_stderr = ag.attr_double("K_mu_w_stderr");
+    a.fit.points = static_cast<int>(ag.attr_int("points"));
+    a.weighted = ag.attr_int("weighted") != 0;
+    a.points_without_error = ag.attr_int("points_without_error");
+    s.aspect_group_fits.push_back(std::move(a));
+  }
   // An ensemble without points writes no points/ group: create_group makes it with the first.
   if (g.has("points")) {
     const h5::Group points = g.open_group("points");
@@ -249,12 +275,24 @@ std::string format_summary(const EnsembleSummary& s) {
                     s.aspect_fit_points_without_error);
       out += line;
     }
-  } else {
+  } else if (s.aspect_group_fits.empty()) {
     std::snprintf(
         line, sizeof line,
         "aspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; %d usable)\n",
         s.aspect_fit.points);
     out += line;
+  } else {
+    out += "aspect-ratio fit Gamma0 = exp(-S0 K mu_w) per group of points that differ in S0 alone:\n";
+    for (const AspectGroupFit& a : s.aspect_group_fits) {
+      std::string how;
+      if (a.valid)
+        how = "K mu_w = " + value_with_error(a.fit.K_mu_w, a.fit.K_mu_w_stderr) + " over " +
+              std::to_string(a.fit.points) + " points, " + (a.weighted ? "weighted" : "equal weights") +
+              (a.points_without_error > 0 ? " (" + std::to_string(a.points_without_error) + " without an error left out)" : "");
+      else
+        how = "none (" + std::to_string(a.fit.points) + " usable)";
+      out += "  " + a.group + ": " + how + "\n";
+    }
   }
   // Error against run time: the standard error of Gamma after the first and the last run.
   for (const PointSummary& p : s.points) {

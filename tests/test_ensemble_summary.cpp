@@ -13,6 +13,7 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,17 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
   EXPECT_EQ(a.aspect_fit.points, b.aspect_fit.points);
   EXPECT_EQ(a.aspect_fit_weighted, b.aspect_fit_weighted);
   EXPECT_EQ(a.aspect_fit_points_without_error, b.aspect_fit_points_without_error);
+  ASSERT_EQ(a.aspect_group_fits.size(), b.aspect_group_fits.size());
+  for (size_t k = 0; k < a.aspect_group_fits.size(); ++k) {
+    const AspectGroupFit &x = a.aspect_group_fits[k], &y = b.aspect_group_fits[k];
+    EXPECT_EQ(x.group, y.group);
+    EXPECT_EQ(x.valid, y.valid);
+    EXPECT_TRUE(same(x.fit.K_mu_w, y.fit.K_mu_w));
+    EXPECT_TRUE(same(x.fit.K_mu_w_stderr, y.fit.K_mu_w_stderr));
+    EXPECT_EQ(x.fit.points, y.fit.points);
+    EXPECT_EQ(x.weighted, y.weighted);
+    EXPECT_EQ(x.points_without_error, y.points_without_error);
+  }
   ASSERT_EQ(a.points.size(), b.points.size());
   for (size_t i = 0; i < a.points.size(); ++i) {
     const PointSummary &p = a.points[i], &q = b.points[i];
@@ -518,6 +530,59 @@ TEST(Summarize, AspectRatioFitRecoversKMuW) {
     EXPECT_NEAR(p.K_mu_w_mean, 0.12, 2e-4) << p.label;
 }
 
+// An aspect ratio swept beside wall friction: one law through all points would mix piles of
+// different K mu_w, so the fit is made per group of points that differ in S0 alone.
+struct GroupedAspects {
+  std::vector<RunResult> results;
+  std::vector<RunRecord> records;
+  std::vector<PointInfo> points;
+};
+GroupedAspects grouped_aspects(const std::vector<std::string>& labels_after_aspect) {
+  GroupedAspects g;
+  const double scatter[3] = {1e-4, -1.5e-4, 0.5e-4};
+  for (size_t k = 0; k < labels_after_aspect.size(); ++k)
+    for (const double S0 : {1.0, 2.0, 3.5}) {
+      const double K = 0.1 * double(k + 1);  // the first group 0.1, the second 0.2
+      const auto point = static_cast<int64_t>(g.points.size());
+      for (const double s : scatter) g.results.push_back(fall_run(std::exp(-K * S0) * (1 + s), S0));
+      std::ostringstream label;
+      label << "aspect_ratio=" << S0 << (labels_after_aspect[k].empty() ? "" : ", " + labels_after_aspect[k]);
+      g.points.push_back({point, label.str()});
+    }
+  for (size_t i = 0; i < g.results.size(); ++i) g.records.push_back({int64_t(i), int64_t(i / 3), &g.results[i]});
+  return g;
+}
+
+TEST(Summarize, AspectRatioFitPerGroupOfTheOtherValues) {
+  const GroupedAspects g = grouped_aspects({"contacts.mu_w=0.5", "contacts.mu_w=1"});
+  const EnsembleSummary e = summarize(g.records, g.points);
+  EXPECT_FALSE(e.aspect_fit_valid);  // S0 repeats across the groups
+  ASSERT_EQ(e.aspect_group_fits.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    const AspectGroupFit& a = e.aspect_group_fits[k];
+    EXPECT_EQ(a.group, k == 0 ? "contacts.mu_w=0.5" : "contacts.mu_w=1");
+    ASSERT_TRUE(a.valid) << a.group;
+    EXPECT_TRUE(a.weighted);
+    EXPECT_EQ(a.fit.points, 3);
+    EXPECT_NEAR(a.fit.K_mu_w, 0.1 * double(k + 1), 1e-4) << a.group;
+  }
+  const std::string text = format_summary(e);
+  EXPECT_NE(text.find("\naspect-ratio fit Gamma0 = exp(-S0 K mu_w) per group of points that differ in S0 alone:\n"
+                      "  contacts.mu_w=0.5: K mu_w = 0.1000 +- "),
+            std::string::npos) << text;
+  EXPECT_NE(text.find(" over 3 points, weighted\n  contacts.mu_w=1: K mu_w = 0.2000 +- "), std::string::npos) << text;
+  EXPECT_EQ(text.find("aspect-ratio fit: none"), std::string::npos) << text;
+  // The aspect ratio alone is one group: the whole fit, no groups.
+  const GroupedAspects alone = grouped_aspects({""});
+  const EnsembleSummary one = summarize(alone.records, alone.points);
+  EXPECT_TRUE(one.aspect_fit_valid);
+  EXPECT_NEAR(one.aspect_fit.K_mu_w, 0.1, 1e-4);
+  EXPECT_TRUE(one.aspect_group_fits.empty());
+  // Labels without the aspect ratio first (S0 varied through the layers, say) form no groups.
+  const AspectEnsemble plain = aspect_ensemble({1.0, 2.0});
+  EXPECT_TRUE(summarize(plain.records, plain.points).aspect_group_fits.empty());
+}
+
 // A point with a single run has no standard error: it is left out of the weighted fit, which
 // the other points make as if it were not there, instead of turning the fit to equal weights.
 TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {
@@ -750,6 +815,19 @@ TEST_F(SummaryFile, ASummaryWithoutTheLaterFiguresReadsWithNaN) {
   std::snprintf(line, sizeof line, "\n  se(alpha) %-11s %#.2g fit alone (no jackknife)\n", "point 0",
                 p0.psd_alpha_stderr);  // rows by id: the rich summary has a label of over 28 characters
   EXPECT_NE(format_summary(back).find(line), std::string::npos) << format_summary(back);
+}
+
+TEST_F(SummaryFile, AspectGroupFitsRoundTrip) {
+  const GroupedAspects g = grouped_aspects({"contacts.mu_w=0.5", "contacts.mu_w=1"});
+  const EnsembleSummary s = summarize(g.records, g.points);
+  ASSERT_EQ(s.aspect_group_fits.size(), 2u);
+  {
+    h5::File f = h5::File::create(path("groups.h5"));
+    h5::Group sg = f.root().create_group("summary");
+    write_summary(sg, s);
+  }
+  const h5::File f = h5::File::open_read(path("groups.h5"));
+  expect_same_summary(read_summary(f.root().open_group("summary")), s);
 }
 
 TEST_F(SummaryFile, EmptyEnsembleRoundTrips) {

@@ -66,6 +66,9 @@ def read_summary(path):
                                        f"finished?)")
         s = f["summary"]
         top = {k: scalar(v) for k, v in s.attrs.items()}
+        # The aspect-ratio fit per group of points that differ in S0 alone (0.5.3 and later).
+        top["aspect_groups"] = [{k: scalar(v) for k, v in s["aspect_groups"][name].attrs.items()}
+                                for name in sorted(s.get("aspect_groups", {}))]
         points = []
         for name in s.get("points", {}):
             g = s["points"][name]
@@ -172,13 +175,17 @@ def fig_gamma0(points, top):
                 label="no standard error" + (": left out of the fit" if weighted else ""))
     for s, gg, p in zip(S0, g, points):
         ax.annotate(name_of(p), (s, gg), textcoords="offset points", xytext=(5, 5), fontsize=7)
-    if top.get("aspect_fit_valid"):
+    s_axis = np.linspace(0.0, 1.1 * np.nanmax(S0), 200) if np.isfinite(S0).any() else None
+    if top.get("aspect_fit_valid") and s_axis is not None:
         k, kerr = top["aspect_fit_K_mu_w"], top["aspect_fit_K_mu_w_stderr"]
-        s = np.linspace(0.0, 1.1 * S0.max(), 200)
         # Files written before aspect_fit_weighted existed do not say: nor does the legend.
         how = {1: ", weighted", 0: ", equal weights"}.get(top.get("aspect_fit_weighted"), "")
-        ax.plot(s, np.exp(-s * k), "k-", lw=1.0,
+        ax.plot(s_axis, np.exp(-s_axis * k), "k-", lw=1.0,
                 label=f"exp(-S0 K mu_w), K mu_w = {k:.4f} +- {kerr:.4f}{how}")
+    for i, a in enumerate(top.get("aspect_groups", [])):
+        if a.get("valid") and s_axis is not None:
+            ax.plot(s_axis, np.exp(-s_axis * a["K_mu_w"]), "-", lw=1.0, color=f"C{i + 1}",
+                    label=f"{a['group']}: K mu_w = {a['K_mu_w']:.4f} +- {a['K_mu_w_stderr']:.4f}")
     ax.set_xlim(left=0.0)
     ax.set_xlabel("aspect ratio S0 = h0 / L")
     ax.set_ylabel("Gamma0 = acceleration / g")

@@ -111,6 +111,14 @@ struct PointSummary {
   std::vector<double> cumulative_cpu_seconds, gamma_stderr_history;
 };
 
+// The aspect-ratio fit over one group of points (see EnsembleSummary::aspect_group_fits).
+struct AspectGroupFit {
+  std::string group;  // what the group's points share, e.g. "contacts.mu_w=0.5"
+  ExpFit fit{};
+  bool valid = false, weighted = false;
+  int64_t points_without_error = 0;
+};
+
 struct EnsembleSummary {
   std::vector<PointSummary> points;  // ascending point id
   // K mu_w by fit_K_mu_w_across_aspect_ratios() of (S0_mean, gamma_mean) over the usable
@@ -128,6 +136,12 @@ struct EnsembleSummary {
   bool aspect_fit_valid = false;
   bool aspect_fit_weighted = false;
   int64_t aspect_fit_points_without_error = 0;
+  // When an ensemble sweeps something beside its aspect ratio (every point label starts with
+  // "aspect_ratio=", the plan's first dimension, followed by others), the same fit for each
+  // group of points whose labels agree after the aspect ratio: points that differ in S0 alone,
+  // in the order the groups first appear. Empty when the labels do not have that form or form
+  // a single group (then aspect_fit is that group's fit).
+  std::vector<AspectGroupFit> aspect_group_fits;
   int64_t runs = 0, failed_runs = 0;
   // Runs that were computed but are not among the runs summarised: target_standard_error left
   // them out (they ran beyond the count their point's pilot fixed, in flight when it fell, or in
