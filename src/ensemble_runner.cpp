@@ -74,9 +74,10 @@ struct RunImage {
 
 // What a rank gets to simulate a run: its identity and its canonical scene, not an index into
 // the plan. A worker then needs neither the ensemble's files nor the plan, which every rank
-// used to expand and hold (10^5 runs of the paper's scene: 12 s and 317 MB on each rank). Every
-// run, rank 0's own too, is simulated from this text, which is also what the run's file stores:
-// a run's result cannot depend on the rank that ran it.
+// used to expand and hold (10^5 runs of the paper's scene: 12 s and 317 MB on each rank). The
+// text is also what the run's file stores, and it reads back as the plan's scene field for
+// field (tested over fuzzed ensembles): rank 0's own thread simulates the plan's scene, without
+// the 0.4 ms a parse takes, and gets what a worker gets from the text.
 struct AssignedRun {
   int64_t index = 0, point = 0;
   uint64_t seed = 0;
@@ -120,10 +121,11 @@ std::vector<unsigned char> image_of(const AssignedRun& run, const RunResult& res
   return mem.image();
 }
 
-RunImage compute_run(const AssignedRun& run) {
+// `scene`: the run's scene if the caller holds it (rank 0), else it is read from run.scene_yaml.
+RunImage compute_run(const AssignedRun& run, const Scene* scene) {
   RunResult result;
   try {
-    result = run_scene(parse_scene_text(run.scene_yaml, "run " + run_name(run.index)));
+    result = run_scene(scene ? *scene : parse_scene_text(run.scene_yaml, "run " + run_name(run.index)));
   } catch (const std::exception& e) {  // run_scene reports numerical failures itself
     result.status = "exception";
     result.message = e.what();
@@ -446,7 +448,7 @@ void worker_loop(MPI_Comm comm) {
     if (assignment.empty()) return;  // kStop
     std::vector<unsigned char> message;
     try {
-      message = pack(compute_run(assigned_run(assignment)));
+      message = pack(compute_run(assigned_run(assignment), nullptr));
     } catch (const std::exception& e) {
       abort_job(comm, e);
     }
@@ -527,6 +529,7 @@ class Master {
       std::_Exit(exit_code_for_signal(sig));
     }
     local.join();
+    finish_assignments();
     drain_local();
     write_arrived_runs();
     serving_ = false;  // every worker has been sent kStop and waits for the exit code
@@ -648,7 +651,8 @@ class Master {
   void local_worker() {
     for (int64_t i = take_next(); i != kStop; i = take_next()) {
       try {
-        RunImage image = compute_run(assigned(plan_.runs[static_cast<size_t>(i)]));
+        const PlannedRun& run = plan_.runs[static_cast<size_t>(i)];
+        RunImage image = compute_run(assigned(run), &run.scene);
         std::lock_guard lock(queue_mutex_);
         local_results_.push_back(std::move(image));
       } catch (const std::exception& e) {
@@ -743,9 +747,8 @@ class Master {
           MPI_Recv(nullptr, 0, MPI_BYTE, st.MPI_SOURCE, kRequest, comm_, MPI_STATUS_IGNORE);
         }
         const int64_t next = take_next();
-        const std::vector<char> assignment =
-            next == kStop ? std::vector<char>{} : assignment_message(assigned(plan_.runs[static_cast<size_t>(next)]));
-        MPI_Send(assignment.data(), static_cast<int>(assignment.size()), MPI_CHAR, st.MPI_SOURCE, kAssign, comm_);
+        send_assignment(st.MPI_SOURCE, next == kStop ? std::vector<char>{}
+                                                     : assignment_message(assigned(plan_.runs[static_cast<size_t>(next)])));
         if (next == kStop) --active;
       }
       {
@@ -760,6 +763,20 @@ class Master {
       if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return false;
+  }
+
+  // Without waiting: a blocking send of an assignment (~1 kB, a scene) took 1 ms, the worker's
+  // time to take it, and kept rank 0's loop 44 % busy on one worker and 99.7 % on seven (2000
+  // tiny runs; 8-byte indices had not). A rank's previous assignment has arrived by the time it
+  // asks for the next, so the wait before reusing its buffer returns at once.
+  void send_assignment(int rank, std::vector<char> assignment) {
+    auto& [request, buffer] = assignments_.try_emplace(rank, MPI_REQUEST_NULL, std::vector<char>{}).first->second;
+    MPI_Wait(&request, MPI_STATUS_IGNORE);
+    buffer = std::move(assignment);
+    MPI_Isend(buffer.data(), static_cast<int>(buffer.size()), MPI_CHAR, rank, kAssign, comm_, &request);
+  }
+  void finish_assignments() {
+    for (auto& [rank, sent] : assignments_) MPI_Wait(&sent.first, MPI_STATUS_IGNORE);
   }
 
   bool local_running() {
@@ -831,6 +848,7 @@ class Master {
   std::map<int64_t, int64_t> cut_;      // a stopped point's first run left out
   bool apply_target_ = false;
   double master_busy_ = 0.0;
+  std::map<int, std::pair<MPI_Request, std::vector<char>>> assignments_;  // the last sent to each rank
   // Rank 0's checkpoints, written in the order the runs came in; at most 256 MB wait (a file
   // system slower than the runs then holds the loop back).
   BackgroundWriter writer_{size_t{256} << 20};
