@@ -320,27 +320,39 @@ double width_for_aspect(Scene scene, double target) {
 // name aside): the value that tells them apart changes nothing, and the ensemble would average
 // one scene under two labels. Found by review: a sweep of contacts.mu_w over a scene that sets
 // walls.mu_w ran three identical points; so do 0.5 and 0.50, or two aspect ratios that round to
-// the same lattice.
+// the same lattice. Scenes are compared by the hash of their text, and the texts on a match.
 void require_distinct_scenes(const Reader& r, const std::vector<Dimension>& dims, const EnsemblePlan& plan,
                              bool zip) {
-  std::unordered_map<std::string, int64_t> seen;
+  const auto unnamed = [&](int64_t point) {  // the canonical text without its "name:" line
+    std::string text = plan.runs[static_cast<size_t>(point * plan.seeds_per_point)].scene_yaml;
+    if (const size_t at = text.find("\nname: "); at != std::string::npos) text.erase(at, text.find('\n', at + 1) - at);
+    return text;
+  };
+  std::unordered_multimap<uint64_t, int64_t> seen;
   for (int64_t point = 0; point < plan.points; ++point) {
-    Scene scene = plan.runs[static_cast<size_t>(point * plan.seeds_per_point)].scene;
-    scene.name.clear();
-    const auto [first, fresh] = seen.emplace(scene_to_yaml(scene), point);
-    if (fresh) continue;
-    const auto at = point_indices(dims, point, zip), earlier = point_indices(dims, first->second, zip);
+    const std::string text = unnamed(point);
+    const uint64_t hash = stable_hash64(text);
+    const auto [lo, hi] = seen.equal_range(hash);
+    const auto same = std::find_if(lo, hi, [&](const auto& entry) { return unnamed(entry.second) == text; });
+    if (same == hi) {
+      seen.emplace(hash, point);
+      continue;
+    }
+    const int64_t earlier_point = same->second;
+    const auto at = point_indices(dims, point, zip), earlier = point_indices(dims, earlier_point, zip);
+    const auto shown = [&](const std::vector<size_t>& indices) {
+      const std::string label = point_label(dims, indices).shown;
+      return label.substr(0, label.size() - 2);
+    };
+    const std::string why = " (another key of the scene overrides it, as walls.mu_w does contacts.mu_w; it is the same "
+                            "number written otherwise; or an aspect ratio rounds to the same lattice)";
+    const std::string both = "point " + std::to_string(point) + " (" + shown(at) + ") runs the same scene as point " +
+                             std::to_string(earlier_point) + " (" + shown(earlier) + ")";
+    // Zipped points differ in every list: no one value is to blame, the first list is where to look.
+    if (zip) r.fail(dims[0].values_item, both + ": their values change nothing" + why);
     size_t k = 0;
     while (at[k] == earlier[k]) ++k;  // two points differ in some index
-    const auto shown = [&](const std::vector<size_t>& indices) {
-      const std::string text = point_label(dims, indices).shown;
-      return text.substr(0, text.size() - 2);
-    };
-    r.fail(dims[k].text_items[at[k]],
-           "point " + std::to_string(point) + " (" + shown(at) + ") runs the same scene as point " +
-               std::to_string(first->second) + " (" + shown(earlier) +
-               "): this value changes nothing (another key of the scene overrides it, as walls.mu_w does "
-               "contacts.mu_w; it is the same number written otherwise; or an aspect ratio rounds to the same lattice)");
+    r.fail(dims[k].text_items[at[k]], both + ": this value changes nothing" + why);
   }
 }
 
@@ -585,11 +597,16 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   // Gamma and K mu_w come from the top's fit: without it every run's is NaN, and the target
   // would never be reached (each point would run all its seeds while seeming to aim lower).
   if (plan.target)
-    for (const PlannedRun& run : plan.runs)
+    for (const PlannedRun& run : plan.runs) {
       if (!run.scene.measure.top.enabled)
         r.fail(*f.get("target_standard_error"),
                "needs measure.top in every run's scene (" + plan.target->quantity + " is fitted to the top), "
                "and run " + std::to_string(run.index) + " (" + run.label + ") does not measure it");
+      if (!run.scene.protocol.remove_piston)
+        r.fail(*f.get("target_standard_error"),
+               "needs a fall in every run (" + plan.target->quantity + " is fitted to it), and run " +
+                   std::to_string(run.index) + " (" + run.label + ") keeps its piston (protocol.remove_piston: false)");
+    }
   plan.fingerprint = fingerprint_of(plan);
   return plan;
 }

@@ -74,10 +74,9 @@ struct RunImage {
 
 // What a rank gets to simulate a run: its identity and its canonical scene, not an index into
 // the plan. A worker then needs neither the ensemble's files nor the plan, which every rank
-// used to expand and hold (10^5 runs of the paper's scene: 12 s and 317 MB on each rank). The
-// text is also what the run's file stores, and it reads back as the plan's scene field for
-// field (tested over fuzzed ensembles): rank 0's own thread simulates the plan's scene, without
-// the 0.4 ms a parse takes, and gets what a worker gets from the text.
+// used to expand and hold (10^5 runs of the paper's scene: 12 s and 317 MB on each rank). Every
+// run, rank 0's own too, is simulated from this text, which is also what the run's file stores:
+// a run's result cannot depend on the rank that ran it. Reading it costs about 0.4 ms a run.
 struct AssignedRun {
   int64_t index = 0, point = 0;
   uint64_t seed = 0;
@@ -121,11 +120,10 @@ std::vector<unsigned char> image_of(const AssignedRun& run, const RunResult& res
   return mem.image();
 }
 
-// `scene`: the run's scene if the caller holds it (rank 0), else it is read from run.scene_yaml.
-RunImage compute_run(const AssignedRun& run, const Scene* scene) {
+RunImage compute_run(const AssignedRun& run) {
   RunResult result;
   try {
-    result = run_scene(scene ? *scene : parse_scene_text(run.scene_yaml, "run " + run_name(run.index)));
+    result = run_scene(parse_scene_text(run.scene_yaml, "run " + run_name(run.index)));
   } catch (const std::exception& e) {  // run_scene reports numerical failures itself
     result.status = "exception";
     result.message = e.what();
@@ -448,7 +446,7 @@ void worker_loop(MPI_Comm comm) {
     if (assignment.empty()) return;  // kStop
     std::vector<unsigned char> message;
     try {
-      message = pack(compute_run(assigned_run(assignment), nullptr));
+      message = pack(compute_run(assigned_run(assignment)));
     } catch (const std::exception& e) {
       abort_job(comm, e);
     }
@@ -651,8 +649,7 @@ class Master {
   void local_worker() {
     for (int64_t i = take_next(); i != kStop; i = take_next()) {
       try {
-        const PlannedRun& run = plan_.runs[static_cast<size_t>(i)];
-        RunImage image = compute_run(assigned(run), &run.scene);
+        RunImage image = compute_run(assigned(plan_.runs[static_cast<size_t>(i)]));
         std::lock_guard lock(queue_mutex_);
         local_results_.push_back(std::move(image));
       } catch (const std::exception& e) {
@@ -905,8 +902,8 @@ namespace {
 // An existing output that holds an ensemble's own runs (a shard, or an ensemble's output), not
 // an earlier merge: replacing it would lose runs that may exist nowhere else. Without this,
 // `fallens merge s*.h5` (the output forgotten) replaced the first shard with the others' runs.
-// Nor a file that is not HDF5 at all, which no merge wrote: `fallens merge ens.yaml s*.h5`
-// replaced the ensemble file.
+// Nor a file that is not HDF5 at all, which no merge wrote (`fallens merge ens.yaml s*.h5`
+// replaced the ensemble file), nor a damaged one, which may be a shard.
 void refuse_to_replace_runs(const std::string& output) {
   ExistingOutput have;
   try {
@@ -915,6 +912,10 @@ void refuse_to_replace_runs(const std::string& output) {
   } catch (const h5::Error&) {
     return;  // not a file fallens can read as an ensemble's: replaced, like any other output
   }
+  if (have.kind == ExistingOutput::Kind::damaged)
+    throw std::runtime_error("output '" + output + "' is damaged (" + std::string(kBrokenSealReason) +
+                             ") and may be a shard's: merge would replace it; remove it first if it is not needed, "
+                             "or name a new file: fallens merge OUT.h5 SHARD.h5...");
   if (have.kind == ExistingOutput::Kind::not_hdf5 && fs::file_size(output) > 0)
     throw std::runtime_error("output '" + output + "' exists and is not an HDF5 file, as a merge's output would be: "
                              "merge would replace it; name a new file first: fallens merge OUT.h5 SHARD.h5...");

@@ -253,40 +253,39 @@ AspectGroupFit fit_aspect_ratios(const EnsembleSummary& e, std::span<const doubl
   return out;
 }
 
-// The label a point's aspect-ratio group is known by: what follows "aspect_ratio=VALUE, " (the
-// plan puts the aspect ratio first, and its value is a number, with no comma), or nothing for a
-// label without it.
-std::optional<std::string> aspect_group_of(const std::string& label) {
-  constexpr std::string_view kAspect = "aspect_ratio=";
-  if (!label.starts_with(kAspect)) return std::nullopt;
-  const size_t comma = label.find(", ");
-  return comma == std::string::npos ? std::string() : label.substr(comma + 2);
-}
-
 void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
+  std::vector<std::string> groups;  // in order of first appearance
+  std::map<std::string, std::vector<size_t>> members;
+  bool labelled = !e.points.empty();  // every label starts with the aspect ratio
+  for (size_t i = 0; i < e.points.size() && labelled; ++i) {
+    const std::optional<std::string> group = aspect_group_of(e.points[i].label);
+    labelled = group.has_value();
+    if (!labelled) break;
+    const auto [at, fresh] = members.try_emplace(*group);
+    if (fresh) groups.push_back(*group);
+    at->second.push_back(i);
+  }
   std::vector<size_t> all(e.points.size());
   std::iota(all.begin(), all.end(), size_t{0});
-  const AspectGroupFit whole = fit_aspect_ratios(e, S0_sd, all);
+  AspectGroupFit whole = fit_aspect_ratios(e, S0_sd, all);
+  if (labelled && groups.size() >= 2) {
+    // The points differ in more than S0: one law through them all would mix piles that need
+    // not share K mu_w (found by review: aspect_ratio x lattice_spacing_d pooled 0.0452 where
+    // the two spacings gave 0.0249 and 0.0478).
+    const int usable = whole.fit.points;
+    whole = AspectGroupFit{};
+    whole.fit = {nan, nan, usable};
+    for (const std::string& group : groups) {
+      if (members.at(group).size() < 2) continue;  // a zip's groups are single points
+      AspectGroupFit fit = fit_aspect_ratios(e, S0_sd, members.at(group));
+      fit.group = group;
+      e.aspect_group_fits.push_back(std::move(fit));
+    }
+  }
   e.aspect_fit = whole.fit;
   e.aspect_fit_valid = whole.valid;
   e.aspect_fit_weighted = whole.weighted;
   e.aspect_fit_points_without_error = whole.points_without_error;
-
-  std::vector<std::string> groups;
-  std::map<std::string, std::vector<size_t>> members;
-  for (size_t i = 0; i < e.points.size(); ++i) {
-    const std::optional<std::string> group = aspect_group_of(e.points[i].label);
-    if (!group) return;
-    auto [at, fresh] = members.try_emplace(*group);
-    if (fresh) groups.push_back(*group);
-    at->second.push_back(i);
-  }
-  if (groups.size() < 2) return;
-  for (const std::string& group : groups) {
-    AspectGroupFit fit = fit_aspect_ratios(e, S0_sd, members.at(group));
-    fit.group = group;
-    e.aspect_group_fits.push_back(std::move(fit));
-  }
 }
 
 }  // namespace
@@ -311,6 +310,13 @@ int64_t target_cut(std::span<const TargetRun> runs_in_seed_order, double target)
       return static_cast<int64_t>(k) + 1;
   }
   return -1;
+}
+
+std::optional<std::string> aspect_group_of(const std::string& label) {
+  constexpr std::string_view kAspect = "aspect_ratio=";
+  if (!label.starts_with(kAspect)) return std::nullopt;
+  const size_t comma = label.find(", ");
+  return comma == std::string::npos ? std::string() : label.substr(comma + 2);
 }
 
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,

@@ -116,11 +116,12 @@ FallSummary summarise_fall(const TopResult& top, double t_fit_end, const Scene& 
   FallSummary f;
   f.gamma = f.gamma_stderr = f.K_mu_w = f.K_mu_w_stderr = f.S0 = f.h0 = f.gamma_half = f.rms_residual = kNaN;
   f.t_fit_end = t_fit_end;
-  // A pile kept on its piston does not fall: there is no Eq. 7 to fit (the fit of a settling
-  // pile read Gamma 0.02, K mu_w 4.2, and entered ensemble means as wall friction).
-  if (!scene.protocol.remove_piston || top.t.empty() || top.t.front() != 0.0) return f;
+  if (top.t.empty() || top.t.front() != 0.0) return f;
   f.h0 = initial_pile_height(scene);
   f.S0 = f.h0 / scene.width;
+  // A pile kept on its piston does not fall: there is no Eq. 7 to fit (the fit of a settling
+  // pile read Gamma 0.02, K mu_w 4.2, and entered ensemble means as wall friction).
+  if (!scene.protocol.remove_piston) return f;
   const FallFit fit = fit_fall(top.t, top.h_cm, scene.gravity, f.S0, t_fit_end, top.v_cm.front());
   f.gamma = fit.gamma;
   f.gamma_stderr = fit.gamma_stderr;

@@ -4,6 +4,8 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace fallens {
@@ -276,11 +278,21 @@ std::string format_summary(const EnsembleSummary& s) {
       out += line;
     }
   } else if (s.aspect_group_fits.empty()) {
-    std::snprintf(
-        line, sizeof line,
-        "aspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; %d usable)\n",
-        s.aspect_fit.points);
-    out += line;
+    // Points whose labels differ after the aspect ratio differ in more than S0, and no fit
+    // mixes them; with none left in a group of two (a zip), nothing is fitted.
+    std::set<std::string> groups;
+    for (const PointSummary& p : s.points) groups.insert(aspect_group_of(p.label).value_or(""));
+    const bool mixed = groups.size() >= 2 && std::all_of(s.points.begin(), s.points.end(), [](const PointSummary& p) {
+      return aspect_group_of(p.label).has_value();
+    });
+    if (mixed)
+      out += "aspect-ratio fit: none (the points differ in more than S0, and no two in S0 alone)\n";
+    else {
+      std::snprintf(line, sizeof line,
+                    "aspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; %d usable)\n",
+                    s.aspect_fit.points);
+      out += line;
+    }
   } else {
     out += "aspect-ratio fit Gamma0 = exp(-S0 K mu_w) per group of points that differ in S0 alone:\n";
     for (const AspectGroupFit& a : s.aspect_group_fits) {

@@ -572,6 +572,11 @@ TEST(EnsemblePlan, TargetOutputAndName) {
   EXPECT_EQ(error_of(kTiny + "target_standard_error: {quantity: K_mu_w, value: 0.01}\n"),
             "ens.yaml:5: target_standard_error: needs measure.top in every run's scene (K_mu_w is fitted to the "
             "top), and run 0 (seed=77) does not measure it");
+  // ... and a fall: a pile kept on its piston has no Gamma, and the target would run every seed.
+  EXPECT_EQ(error_of(kTiny + "  measure: {top: {}}\nset: {protocol.remove_piston: false}\n"
+                             "target_standard_error: {quantity: gamma, value: 0.01}\n"),
+            "ens.yaml:7: target_standard_error: needs a fall in every run (gamma is fitted to it), and run 0 "
+            "(seed=77) keeps its piston (protocol.remove_piston: false)");
   const EnsemblePlan named = plan_of("name: other\noutput: out/x.h5\n" + kTiny);
   EXPECT_EQ(named.name, "other");
   EXPECT_EQ(named.output, "out/x.h5");
@@ -609,6 +614,11 @@ TEST(EnsemblePlan, PointsThatRunTheSameSceneAreRefused) {
             "ens.yaml:5: sweep[0].values[1]: point 1 (contacts.eps=0.50) runs the same scene as point 0 (contacts.eps=0.5)" + why);
   EXPECT_EQ(error_of(kTiny + "aspect_ratio: {values: [1.0, 1.02]}\n"),
             "ens.yaml:5: aspect_ratio.values[1]: point 1 (aspect_ratio=1.02) runs the same scene as point 0 (aspect_ratio=1.0)" + why);
+  // Zipped points differ in every list: the message points at the first list.
+  EXPECT_EQ(error_of(kTiny + "  walls: {mu_w: 0.5}\ncombine: zip\nsweep:\n  - {key: contacts.mu_w, values: [0, 1]}\n"
+                             "  - {key: stability.max_events, values: [0, 0]}\n"),
+            "ens.yaml:8: sweep[0].values: point 1 (contacts.mu_w=1, stability.max_events=0) runs the same scene as "
+            "point 0 (contacts.mu_w=0, stability.max_events=0): their values change nothing" + why.substr(std::string(": this value changes nothing").size()));
   // Values that do change the scene are points of their own.
   EXPECT_EQ(plan_of(kTiny + "sweep: [{key: contacts.mu_w, values: [0, 1.0, 2.0]}]\n").points, 3);
 }

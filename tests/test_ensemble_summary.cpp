@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <numbers>
 #include <numeric>
+#include <tuple>
 #include <random>
 #include <stdexcept>
 #include <sstream>
@@ -581,6 +582,41 @@ TEST(Summarize, AspectRatioFitPerGroupOfTheOtherValues) {
   // Labels without the aspect ratio first (S0 varied through the layers, say) form no groups.
   const AspectEnsemble plain = aspect_ensemble({1.0, 2.0});
   EXPECT_TRUE(summarize(plain.records, plain.points).aspect_group_fits.empty());
+}
+
+// Labelled points "aspect_ratio=S0, rest", three runs each, Gamma = exp(-K S0).
+GroupedAspects labelled_points(const std::vector<std::tuple<double, std::string, double>>& S0_rest_K) {
+  GroupedAspects g;
+  const double scatter[3] = {1e-4, -1.5e-4, 0.5e-4};
+  for (const auto& [S0, rest, K] : S0_rest_K) {
+    const auto point = static_cast<int64_t>(g.points.size());
+    for (const double sc : scatter) g.results.push_back(fall_run(std::exp(-K * S0) * (1 + sc), S0));
+    std::ostringstream label;
+    label << "aspect_ratio=" << S0 << ", " << rest;
+    g.points.push_back({point, label.str()});
+  }
+  for (size_t i = 0; i < g.results.size(); ++i) g.records.push_back({int64_t(i), int64_t(i / 3), &g.results[i]});
+  return g;
+}
+
+// Points that differ in more than S0 are never pooled, even where their S0 differ (found by
+// review: two lattice spacings pooled into one K mu_w between theirs); a group of one point has
+// no fit, and with no group of two (a zip) nothing is fitted.
+TEST(Summarize, PointsThatDifferInMoreThanS0AreNeverPooled) {
+  const GroupedAspects spacings = labelled_points({{1.0, "s=1.01", 0.025}, {2.0, "s=1.01", 0.025},
+                                                   {1.1, "s=1.05", 0.048}, {2.1, "s=1.05", 0.048}, {3.0, "s=1.1", 0.06}});
+  const EnsembleSummary e = summarize(spacings.records, spacings.points);
+  EXPECT_FALSE(e.aspect_fit_valid);
+  EXPECT_EQ(e.aspect_fit.points, 5);  // usable points
+  ASSERT_EQ(e.aspect_group_fits.size(), 2u);  // s=1.1 has one point
+  EXPECT_NEAR(e.aspect_group_fits[0].fit.K_mu_w, 0.025, 1e-4);
+  EXPECT_NEAR(e.aspect_group_fits[1].fit.K_mu_w, 0.048, 1e-4);
+  const GroupedAspects zipped = labelled_points({{1.0, "mu_w=0.5", 0.03}, {2.0, "mu_w=1", 0.06}});
+  const EnsembleSummary z = summarize(zipped.records, zipped.points);
+  EXPECT_FALSE(z.aspect_fit_valid);
+  EXPECT_TRUE(z.aspect_group_fits.empty());
+  EXPECT_NE(format_summary(z).find("\naspect-ratio fit: none (the points differ in more than S0, and no two in S0 alone)\n"),
+            std::string::npos) << format_summary(z);
 }
 
 // A point with a single run has no standard error: it is left out of the weighted fit, which

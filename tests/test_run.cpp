@@ -153,6 +153,8 @@ TEST(RunScene, APileKeptOnItsPistonHasNoFallFit) {
   EXPECT_TRUE(std::isnan(r.fall.gamma));
   EXPECT_TRUE(std::isnan(r.fall.K_mu_w));
   EXPECT_TRUE(std::isnan(r.fall.gamma_half));
+  EXPECT_EQ(r.fall.h0, initial_pile_height(scene));  // the geometry is still there
+  EXPECT_EQ(r.fall.S0, initial_aspect_ratio(scene));
 }
 
 TEST(RunScene, ProgressReportsChangeNothing) {

@@ -165,14 +165,22 @@ def fig_gamma0(points, top):
     g = np.array([p["gamma_mean"] for p in points])
     err = np.array([p["gamma_stderr"] if finite(p["gamma_stderr"]) else math.nan for p in points])
     has_err = np.isfinite(err) & (err > 0)
-    if has_err.any():
-        ax.errorbar(S0[has_err], g[has_err], yerr=err[has_err], fmt="s", ms=5, capsize=3,
-                    color="C0", label="simulations")
+    # With a fit per group (0.5.3), each group's points take its line's colour: a group is the
+    # label's part after "aspect_ratio=VALUE, " (src/ensemble_summary.cpp, aspect_group_of).
+    colour_of = {a["group"]: f"C{i + 1}" for i, a in enumerate(top.get("aspect_groups", []))}
+    colours = np.array([colour_of.get(str(p.get("label", "")).partition(", ")[2], "C0")
+                        if str(p.get("label", "")).startswith("aspect_ratio=") else "C0" for p in points])
+    for c in dict.fromkeys(colours):
+        sel = has_err & (colours == c)
+        if sel.any():
+            ax.errorbar(S0[sel], g[sel], yerr=err[sel], fmt="s", ms=5, capsize=3, color=c,
+                        label="simulations" if c == "C0" else None)
     # A point without a standard error (one run) is open: a weighted fit leaves it out.
     if not has_err.all():
         weighted = top.get("aspect_fit_valid") and top.get("aspect_fit_weighted")
-        ax.plot(S0[~has_err], g[~has_err], "s", ms=5, mfc="none", color="C0",
-                label="no standard error" + (": left out of the fit" if weighted else ""))
+        ax.scatter(S0[~has_err], g[~has_err], marker="s", s=25, facecolors="none",
+                   edgecolors=list(colours[~has_err]),
+                   label="no standard error" + (": left out of the fit" if weighted else ""))
     for s, gg, p in zip(S0, g, points):
         ax.annotate(name_of(p), (s, gg), textcoords="offset points", xytext=(5, 5), fontsize=7)
     s_axis = np.linspace(0.0, 1.1 * np.nanmax(S0), 200) if np.isfinite(S0).any() else None

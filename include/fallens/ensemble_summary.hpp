@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -137,10 +138,11 @@ struct EnsembleSummary {
   bool aspect_fit_weighted = false;
   int64_t aspect_fit_points_without_error = 0;
   // When an ensemble sweeps something beside its aspect ratio (every point label starts with
-  // "aspect_ratio=", the plan's first dimension, followed by others), the same fit for each
-  // group of points whose labels agree after the aspect ratio: points that differ in S0 alone,
-  // in the order the groups first appear. Empty when the labels do not have that form or form
-  // a single group (then aspect_fit is that group's fit).
+  // "aspect_ratio=", the plan's first dimension, and the rest, aspect_group_of(), takes at
+  // least two values), the points differ in more than S0: aspect_fit is then invalid, and this
+  // holds the same fit for each group of at least two points whose labels agree after the
+  // aspect ratio (points that differ in S0 alone), in the order the groups first appear. Empty
+  // otherwise; also when every group is a single point (a zip of the aspect ratio with others).
   std::vector<AspectGroupFit> aspect_group_fits;
   int64_t runs = 0, failed_runs = 0;
   // Runs that were computed but are not among the runs summarised: target_standard_error left
@@ -161,6 +163,11 @@ struct EnsembleSummary {
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,
                           const SummaryOptions& options = {},
                           std::span<const double> left_out_cpu_seconds = {});
+
+// A point label's part after its aspect ratio, "aspect_ratio=VALUE, REST" -> "REST" ("" for
+// "aspect_ratio=VALUE" alone), or nothing for a label that does not start with it. The plan
+// puts the aspect ratio first, and its value is a number, with no comma.
+std::optional<std::string> aspect_group_of(const std::string& label);
 
 // Sample standard deviation (n - 1) over sqrt(n); NaN for fewer than 2 values.
 double standard_error(std::span<const double> values);

@@ -95,7 +95,11 @@ echo "ok: an ignored SIGINT stays ignored"
 printf 'scene_file: long.yaml\nseeds: [1]\n' > long-ens.yaml
 "$FALLENS" long-ens.yaml -o ignored-ens.h5 >ignored-ens.out 2>&1 &
 pid=$!
-sleep 1
+# The signal must come once rank 0 would have installed its handler (right after it stamps its
+# checkpoint directory), or the test passes whatever that handler does.
+for _ in $(seq 200); do [ -f ignored-ens.h5.d/fingerprint ] && break; sleep 0.05; done
+[ -f ignored-ens.h5.d/fingerprint ] || fail "the ensemble did not start: $(cat ignored-ens.out)"
+sleep 0.5
 kill -s INT "$pid"
 sleep 0.5
 kill -0 "$pid" 2>/dev/null || fail "an ensemble started with SIGINT ignored ended on SIGINT: $(cat ignored-ens.out)"
@@ -281,6 +285,12 @@ expect 2 "output 'ens.yaml' exists and is not an HDF5 file, as a merge's output 
 grep -q "scene_file" ens.yaml || fail "merge changed the ensemble file"
 : > empty.h5
 expect 0 "merged 2 shards into empty.h5" -- "$FALLENS" merge empty.h5 sh.h5 sh1.h5
+# A damaged file may be a shard with runs of its own: refused too, and left as it was.
+cp sh.h5 damaged-shard.h5
+"$PY" -c 'import sys; p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[len(b) // 2] ^= 0x10; open(p, "wb").write(b)' damaged-shard.h5
+expect 2 "output 'damaged-shard.h5' is damaged (its bytes no longer match the CRC-32 seal fallens wrote at its end) and may be a shard's: merge would replace it; remove it first if it is not needed, or name a new file: fallens merge OUT.h5 SHARD.h5..." -- "$FALLENS" merge damaged-shard.h5 sh1.h5
+cmp -s damaged-shard.h5 sh.h5 && fail "the damaged copy was not damaged"
+[ "$(stat -c %s damaged-shard.h5)" = "$(stat -c %s sh.h5)" ] || fail "merge changed the damaged file"
 # A run in two shards is named with both files; a shard given twice, as such.
 cp sh1.h5 again.h5
 expect 2 "run 000001 is in two shards, 'sh1.h5' and 'again.h5': merge takes each shard of one ensemble once" -- "$FALLENS" merge m.h5 sh1.h5 again.h5
