@@ -396,10 +396,13 @@ int cmd_ensemble(int argc, char** argv) {
     }
     plan = load_ensemble_file(path);
     opt.output = !output.empty() ? output : !plan->output.empty() ? plan->output : default_output(path);
+    // Without -o the name comes from the ensemble (its output key, or NAME.h5): say where.
+    const std::string advice = output.empty() ? "choose another with the ensemble's output key, or with -o"
+                                              : "choose another with -o";
     if (same_file(opt.output, path))
-      throw std::invalid_argument("output " + opt.output + " is the input file: choose another with -o");
+      throw std::invalid_argument("output " + opt.output + " is the input file: " + advice);
     if (same_file(opt.output, plan->scene_file))
-      throw std::invalid_argument("output " + opt.output + " is the ensemble's scene file: choose another with -o");
+      throw std::invalid_argument("output " + opt.output + " is the ensemble's scene file: " + advice);
     opt.progress_tty = isatty(STDERR_FILENO);
   } catch (const std::exception& e) {  // bad input
     error = e.what();

@@ -230,6 +230,9 @@ expect 2 "--shard: expected I/N with integers I and N, got ''" -- "$FALLENS" ens
 expect 2 "--shard: need 0 <= I < N, got '2/2'" -- "$FALLENS" ens.yaml --shard 2/2
 expect 2 "output ens.yaml is the input file: choose another with -o" -- "$FALLENS" ens.yaml -o ens.yaml
 expect 2 "output small.yaml is the ensemble's scene file: choose another with -o" -- "$FALLENS" ens.yaml -o small.yaml
+# Named by the ensemble's output key, the advice says so (found by review: it said only -o).
+printf 'scene_file: small.yaml\nseeds: {count: 2}\noutput: small.yaml\n' > ens-out.yaml
+expect 2 "output small.yaml is the ensemble's scene file: choose another with the ensemble's output key, or with -o" -- "$FALLENS" ens-out.yaml
 [ "$(head -n 1 small.yaml)" = "particles: {count: 60}" ] || fail "small.yaml was overwritten by the ensemble"
 cp small.yaml scene.h5
 expect 2 "output scene.h5 is the input file: choose another with -o" -- "$FALLENS" run scene.h5
