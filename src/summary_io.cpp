@@ -127,6 +127,28 @@ std::string value_with_error(double v, double err, int digits = 4) {
 // A point's label, or its id if it has none.
 std::string label_of(const PointSummary& p) { return p.label.empty() ? std::to_string(p.point) : p.label; }
 
+// One aspect-ratio fit's attributes, PREFIX + valid, K_mu_w, K_mu_w_stderr, points, weighted,
+// points_without_error: the whole fit's on /summary with "aspect_fit_", a group's without.
+void write_aspect_fit(h5::Group& g, const std::string& prefix, const AspectGroupFit& a) {
+  g.set_attr(prefix + "valid", int64_t{a.valid ? 1 : 0});
+  g.set_attr(prefix + "K_mu_w", a.fit.K_mu_w);
+  g.set_attr(prefix + "K_mu_w_stderr", a.fit.K_mu_w_stderr);
+  g.set_attr(prefix + "points", a.fit.points);
+  g.set_attr(prefix + "weighted", int64_t{a.weighted ? 1 : 0});
+  g.set_attr(prefix + "points_without_error", a.points_without_error);
+}
+
+AspectGroupFit read_aspect_fit(const h5::Group& g, const std::string& prefix) {
+  AspectGroupFit a;
+  a.valid = g.attr_int(prefix + "valid") != 0;
+  a.fit.K_mu_w = g.attr_double(prefix + "K_mu_w");
+  a.fit.K_mu_w_stderr = g.attr_double(prefix + "K_mu_w_stderr");
+  a.fit.points = static_cast<int>(g.attr_int(prefix + "points"));
+  a.weighted = g.attr_int(prefix + "weighted") != 0;
+  a.points_without_error = g.attr_int(prefix + "points_without_error");
+  return a;
+}
+
 }  // namespace
 
 void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
@@ -137,23 +159,13 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   g.set_attr("left_out_runs", s.left_out_runs);
   g.set_attr("cpu_seconds", s.cpu_seconds);
   g.set_attr("kept_cpu_seconds", s.kept_cpu_seconds);
-  g.set_attr("aspect_fit_valid", int64_t{s.aspect_fit_valid ? 1 : 0});
-  g.set_attr("aspect_fit_K_mu_w", s.aspect_fit.K_mu_w);
-  g.set_attr("aspect_fit_K_mu_w_stderr", s.aspect_fit.K_mu_w_stderr);
-  g.set_attr("aspect_fit_points", s.aspect_fit.points);
-  g.set_attr("aspect_fit_weighted", int64_t{s.aspect_fit_weighted ? 1 : 0});
-  g.set_attr("aspect_fit_points_without_error", s.aspect_fit_points_without_error);
+  write_aspect_fit(g, "aspect_fit_",
+                   {"", s.aspect_fit, s.aspect_fit_valid, s.aspect_fit_weighted, s.aspect_fit_points_without_error});
   g.set_attr("aspect_group_count", static_cast<int64_t>(s.aspect_group_fits.size()));
   for (size_t k = 0; k < s.aspect_group_fits.size(); ++k) {
-    const AspectGroupFit& a = s.aspect_group_fits[k];
     h5::Group ag = g.create_group("aspect_groups/" + point_group_name(static_cast<int64_t>(k)));
-    ag.set_attr("group", a.group);
-    ag.set_attr("valid", int64_t{a.valid ? 1 : 0});
-    ag.set_attr("K_mu_w", a.fit.K_mu_w);
-    ag.set_attr("K_mu_w_stderr", a.fit.K_mu_w_stderr);
-    ag.set_attr("points", a.fit.points);
-    ag.set_attr("weighted", int64_t{a.weighted ? 1 : 0});
-    ag.set_attr("points_without_error", a.points_without_error);
+    ag.set_attr("group", s.aspect_group_fits[k].group);
+    write_aspect_fit(ag, "", s.aspect_group_fits[k]);
   }
 
   std::vector<double> table;
@@ -178,24 +190,17 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
   s.left_out_runs = g.attr_int("left_out_runs");
   s.cpu_seconds = g.attr_double("cpu_seconds");
   s.kept_cpu_seconds = g.attr_double("kept_cpu_seconds");
-  s.aspect_fit_valid = g.attr_int("aspect_fit_valid") != 0;
-  s.aspect_fit.K_mu_w = g.attr_double("aspect_fit_K_mu_w");
-  s.aspect_fit.K_mu_w_stderr = g.attr_double("aspect_fit_K_mu_w_stderr");
-  s.aspect_fit.points = static_cast<int>(g.attr_int("aspect_fit_points"));
-  s.aspect_fit_weighted = g.attr_int("aspect_fit_weighted") != 0;
-  s.aspect_fit_points_without_error = g.attr_int("aspect_fit_points_without_error");
+  const AspectGroupFit whole = read_aspect_fit(g, "aspect_fit_");
+  s.aspect_fit = whole.fit;
+  s.aspect_fit_valid = whole.valid;
+  s.aspect_fit_weighted = whole.weighted;
+  s.aspect_fit_points_without_error = whole.points_without_error;
   // Files written before 0.5.3 have no aspect groups.
   const int64_t groups = g.has_attr("aspect_group_count") ? g.attr_int("aspect_group_count") : 0;
   for (int64_t k = 0; k < groups; ++k) {
     const h5::Group ag = g.open_group("aspect_groups/" + point_group_name(k));
-    AspectGroupFit a;
+    AspectGroupFit a = read_aspect_fit(ag, "");
     a.group = ag.attr_string("group");
-    a.valid = ag.attr_int("valid") != 0;
-    a.fit.K_mu_w = ag.attr_double("K_mu_w");
-    a.fit.K_mu_w_stderr = ag.attr_double("K_mu_w_stderr");
-    a.fit.points = static_cast<int>(ag.attr_int("points"));
-    a.weighted = ag.attr_int("weighted") != 0;
-    a.points_without_error = ag.attr_int("points_without_error");
     s.aspect_group_fits.push_back(std::move(a));
   }
   // An ensemble without points writes no points/ group: create_group makes it with the first.

@@ -70,29 +70,28 @@ bool same(const std::vector<double>& a, const std::vector<double>& b) {
                                             [](double x, double y) { return same(x, y); });
 }
 
+void expect_same_fit(const AspectGroupFit& x, const AspectGroupFit& y) {
+  EXPECT_EQ(x.group, y.group);
+  EXPECT_EQ(x.valid, y.valid);
+  EXPECT_TRUE(same(x.fit.K_mu_w, y.fit.K_mu_w));
+  EXPECT_TRUE(same(x.fit.K_mu_w_stderr, y.fit.K_mu_w_stderr));
+  EXPECT_EQ(x.fit.points, y.fit.points);
+  EXPECT_EQ(x.weighted, y.weighted);
+  EXPECT_EQ(x.points_without_error, y.points_without_error);
+}
+
 void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
   EXPECT_EQ(a.runs, b.runs);
   EXPECT_EQ(a.failed_runs, b.failed_runs);
   EXPECT_TRUE(same(a.cpu_seconds, b.cpu_seconds));
   EXPECT_TRUE(same(a.kept_cpu_seconds, b.kept_cpu_seconds));
   EXPECT_EQ(a.left_out_runs, b.left_out_runs);
-  EXPECT_EQ(a.aspect_fit_valid, b.aspect_fit_valid);
-  EXPECT_TRUE(same(a.aspect_fit.K_mu_w, b.aspect_fit.K_mu_w));
-  EXPECT_TRUE(same(a.aspect_fit.K_mu_w_stderr, b.aspect_fit.K_mu_w_stderr));
-  EXPECT_EQ(a.aspect_fit.points, b.aspect_fit.points);
-  EXPECT_EQ(a.aspect_fit_weighted, b.aspect_fit_weighted);
-  EXPECT_EQ(a.aspect_fit_points_without_error, b.aspect_fit_points_without_error);
+  const auto whole = [](const EnsembleSummary& e) {
+    return AspectGroupFit{"", e.aspect_fit, e.aspect_fit_valid, e.aspect_fit_weighted, e.aspect_fit_points_without_error};
+  };
+  expect_same_fit(whole(a), whole(b));
   ASSERT_EQ(a.aspect_group_fits.size(), b.aspect_group_fits.size());
-  for (size_t k = 0; k < a.aspect_group_fits.size(); ++k) {
-    const AspectGroupFit &x = a.aspect_group_fits[k], &y = b.aspect_group_fits[k];
-    EXPECT_EQ(x.group, y.group);
-    EXPECT_EQ(x.valid, y.valid);
-    EXPECT_TRUE(same(x.fit.K_mu_w, y.fit.K_mu_w));
-    EXPECT_TRUE(same(x.fit.K_mu_w_stderr, y.fit.K_mu_w_stderr));
-    EXPECT_EQ(x.fit.points, y.fit.points);
-    EXPECT_EQ(x.weighted, y.weighted);
-    EXPECT_EQ(x.points_without_error, y.points_without_error);
-  }
+  for (size_t k = 0; k < a.aspect_group_fits.size(); ++k) expect_same_fit(a.aspect_group_fits[k], b.aspect_group_fits[k]);
   ASSERT_EQ(a.points.size(), b.points.size());
   for (size_t i = 0; i < a.points.size(); ++i) {
     const PointSummary &p = a.points[i], &q = b.points[i];
