@@ -212,6 +212,10 @@ void validate(const SummaryOptions& o) {
     throw std::invalid_argument("summarize: the slope fit band must be positive");
 }
 
+bool usable_for_aspect_fit(const PointSummary& p) {
+  return std::isfinite(p.gamma_mean) && p.gamma_mean > 0.0 && std::isfinite(p.S0_mean);
+}
+
 // The aspect-ratio fit over the points `members` (indices into e.points), as documented at
 // EnsembleSummary::aspect_fit.
 AspectGroupFit fit_aspect_ratios(const EnsembleSummary& e, std::span<const double> S0_sd,
@@ -219,7 +223,7 @@ AspectGroupFit fit_aspect_ratios(const EnsembleSummary& e, std::span<const doubl
   std::vector<double> S0, gamma, err, sd;
   for (const size_t i : members) {
     const PointSummary& p = e.points[i];
-    if (std::isfinite(p.gamma_mean) && p.gamma_mean > 0.0 && std::isfinite(p.S0_mean)) {
+    if (usable_for_aspect_fit(p)) {
       S0.push_back(p.S0_mean);
       gamma.push_back(p.gamma_mean);
       err.push_back(p.gamma_stderr);
@@ -254,38 +258,24 @@ AspectGroupFit fit_aspect_ratios(const EnsembleSummary& e, std::span<const doubl
 }
 
 void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
-  std::vector<std::string> groups;  // in order of first appearance
-  std::map<std::string, std::vector<size_t>> members;
-  bool labelled = !e.points.empty();  // every label starts with the aspect ratio
-  for (size_t i = 0; i < e.points.size() && labelled; ++i) {
-    const std::optional<std::string> group = aspect_group_of(e.points[i].label);
-    labelled = group.has_value();
-    if (!labelled) break;
-    const auto [at, fresh] = members.try_emplace(*group);
-    if (fresh) groups.push_back(*group);
-    at->second.push_back(i);
+  const std::vector<AspectGroup> groups = aspect_groups(e.points);
+  if (groups.empty()) {
+    std::vector<size_t> all(e.points.size());
+    std::iota(all.begin(), all.end(), size_t{0});
+    e.aspect_fit = fit_aspect_ratios(e, S0_sd, all);
+    return;
   }
-  std::vector<size_t> all(e.points.size());
-  std::iota(all.begin(), all.end(), size_t{0});
-  AspectGroupFit whole = fit_aspect_ratios(e, S0_sd, all);
-  if (labelled && groups.size() >= 2) {
-    // The points differ in more than S0: one law through them all would mix piles that need
-    // not share K mu_w (found by review: aspect_ratio x lattice_spacing_d pooled 0.0452 where
-    // the two spacings gave 0.0249 and 0.0478).
-    const int usable = whole.fit.points;
-    whole = AspectGroupFit{};
-    whole.fit = {nan, nan, usable};
-    for (const std::string& group : groups) {
-      if (members.at(group).size() < 2) continue;  // a zip's groups are single points
-      AspectGroupFit fit = fit_aspect_ratios(e, S0_sd, members.at(group));
-      fit.group = group;
-      e.aspect_group_fits.push_back(std::move(fit));
-    }
+  // The points differ in more than S0: one law through them all would mix piles that need not
+  // share K mu_w (found by review: aspect_ratio x lattice_spacing_d pooled 0.0452 where the two
+  // spacings gave 0.0249 and 0.0478).
+  e.aspect_fit = AspectGroupFit{};
+  e.aspect_fit.fit = {nan, nan, int(std::count_if(e.points.begin(), e.points.end(), usable_for_aspect_fit))};
+  for (const AspectGroup& group : groups) {
+    if (group.members.size() < 2) continue;  // a zip's groups are single points
+    AspectGroupFit fit = fit_aspect_ratios(e, S0_sd, group.members);
+    fit.group = group.group;
+    e.aspect_group_fits.push_back(std::move(fit));
   }
-  e.aspect_fit = whole.fit;
-  e.aspect_fit_valid = whole.valid;
-  e.aspect_fit_weighted = whole.weighted;
-  e.aspect_fit_points_without_error = whole.points_without_error;
 }
 
 }  // namespace
@@ -317,6 +307,20 @@ std::optional<std::string> aspect_group_of(const std::string& label) {
   if (!label.starts_with(kAspect)) return std::nullopt;
   const size_t comma = label.find(", ");
   return comma == std::string::npos ? std::string() : label.substr(comma + 2);
+}
+
+std::vector<AspectGroup> aspect_groups(std::span<const PointSummary> points) {
+  std::vector<AspectGroup> groups;  // in order of first appearance
+  std::map<std::string, size_t> at;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const std::optional<std::string> group = aspect_group_of(points[i].label);
+    if (!group) return {};
+    const auto [it, fresh] = at.try_emplace(*group, groups.size());
+    if (fresh) groups.push_back({*group, {}});
+    groups[it->second].members.push_back(i);
+  }
+  if (groups.size() < 2) return {};
+  return groups;
 }
 
 EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const PointInfo> points,

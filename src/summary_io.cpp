@@ -4,7 +4,6 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -159,8 +158,7 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   g.set_attr("left_out_runs", s.left_out_runs);
   g.set_attr("cpu_seconds", s.cpu_seconds);
   g.set_attr("kept_cpu_seconds", s.kept_cpu_seconds);
-  write_aspect_fit(g, "aspect_fit_",
-                   {"", s.aspect_fit, s.aspect_fit_valid, s.aspect_fit_weighted, s.aspect_fit_points_without_error});
+  write_aspect_fit(g, "aspect_fit_", s.aspect_fit);
   g.set_attr("aspect_group_count", static_cast<int64_t>(s.aspect_group_fits.size()));
   for (size_t k = 0; k < s.aspect_group_fits.size(); ++k) {
     h5::Group ag = g.create_group("aspect_groups/" + point_group_name(static_cast<int64_t>(k)));
@@ -190,11 +188,7 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
   s.left_out_runs = g.attr_int("left_out_runs");
   s.cpu_seconds = g.attr_double("cpu_seconds");
   s.kept_cpu_seconds = g.attr_double("kept_cpu_seconds");
-  const AspectGroupFit whole = read_aspect_fit(g, "aspect_fit_");
-  s.aspect_fit = whole.fit;
-  s.aspect_fit_valid = whole.valid;
-  s.aspect_fit_weighted = whole.weighted;
-  s.aspect_fit_points_without_error = whole.points_without_error;
+  s.aspect_fit = read_aspect_fit(g, "aspect_fit_");
   // Files written before 0.5.3 have no aspect groups.
   const int64_t groups = g.has_attr("aspect_group_count") ? g.attr_int("aspect_group_count") : 0;
   for (int64_t k = 0; k < groups; ++k) {
@@ -270,32 +264,28 @@ std::string format_summary(const EnsembleSummary& s) {
                   p.stable_without_height, p.lasting_without_height);
     out += line;
   }
-  if (s.aspect_fit_valid) {
+  if (s.aspect_fit.valid) {
     std::snprintf(line, sizeof line,
                   "aspect-ratio fit Gamma0 = exp(-S0 K mu_w): K mu_w = %s over %d points, %s\n",
-                  value_with_error(s.aspect_fit.K_mu_w, s.aspect_fit.K_mu_w_stderr).c_str(),
-                  s.aspect_fit.points, s.aspect_fit_weighted ? "weighted" : "equal weights");
+                  value_with_error(s.aspect_fit.fit.K_mu_w, s.aspect_fit.fit.K_mu_w_stderr).c_str(),
+                  s.aspect_fit.fit.points, s.aspect_fit.weighted ? "weighted" : "equal weights");
     out += line;
-    if (s.aspect_fit_points_without_error > 0) {
+    if (s.aspect_fit.points_without_error > 0) {
       std::snprintf(line, sizeof line,
                     "  left out of it: %" PRId64 " points without a standard error of Gamma (e.g. one run)\n",
-                    s.aspect_fit_points_without_error);
+                    s.aspect_fit.points_without_error);
       out += line;
     }
   } else if (s.aspect_group_fits.empty()) {
-    // Points whose labels differ after the aspect ratio differ in more than S0, and no fit
-    // mixes them; with none left in a group of two (a zip), nothing is fitted.
-    std::set<std::string> groups;
-    for (const PointSummary& p : s.points) groups.insert(aspect_group_of(p.label).value_or(""));
-    const bool mixed = groups.size() >= 2 && std::all_of(s.points.begin(), s.points.end(), [](const PointSummary& p) {
-      return aspect_group_of(p.label).has_value();
-    });
+    // Points that differ in more than S0 are never fitted together; with none left in a group
+    // of two (a zip), nothing is fitted.
+    const bool mixed = !aspect_groups(s.points).empty();
     if (mixed)
       out += "aspect-ratio fit: none (the points differ in more than S0, and no two in S0 alone)\n";
     else {
       std::snprintf(line, sizeof line,
                     "aspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; %d usable)\n",
-                    s.aspect_fit.points);
+                    s.aspect_fit.fit.points);
       out += line;
     }
   } else {

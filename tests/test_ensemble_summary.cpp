@@ -86,10 +86,7 @@ void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
   EXPECT_TRUE(same(a.cpu_seconds, b.cpu_seconds));
   EXPECT_TRUE(same(a.kept_cpu_seconds, b.kept_cpu_seconds));
   EXPECT_EQ(a.left_out_runs, b.left_out_runs);
-  const auto whole = [](const EnsembleSummary& e) {
-    return AspectGroupFit{"", e.aspect_fit, e.aspect_fit_valid, e.aspect_fit_weighted, e.aspect_fit_points_without_error};
-  };
-  expect_same_fit(whole(a), whole(b));
+  expect_same_fit(a.aspect_fit, b.aspect_fit);
   ASSERT_EQ(a.aspect_group_fits.size(), b.aspect_group_fits.size());
   for (size_t k = 0; k < a.aspect_group_fits.size(); ++k) expect_same_fit(a.aspect_group_fits[k], b.aspect_group_fits[k]);
   ASSERT_EQ(a.points.size(), b.points.size());
@@ -521,11 +518,11 @@ AspectEnsemble aspect_ensemble(const std::vector<double>& S0s) {
 TEST(Summarize, AspectRatioFitRecoversKMuW) {
   const AspectEnsemble a = aspect_ensemble({1.0, 2.0, 3.5, 5.0});
   const EnsembleSummary e = summarize(a.records, a.points);
-  ASSERT_TRUE(e.aspect_fit_valid);
-  EXPECT_EQ(e.aspect_fit.points, 4);
-  EXPECT_NEAR(e.aspect_fit.K_mu_w, 0.12, 1e-4);
-  EXPECT_GT(e.aspect_fit.K_mu_w_stderr, 0.0);
-  EXPECT_LT(e.aspect_fit.K_mu_w_stderr, 1e-4);
+  ASSERT_TRUE(e.aspect_fit.valid);
+  EXPECT_EQ(e.aspect_fit.fit.points, 4);
+  EXPECT_NEAR(e.aspect_fit.fit.K_mu_w, 0.12, 1e-4);
+  EXPECT_GT(e.aspect_fit.fit.K_mu_w_stderr, 0.0);
+  EXPECT_LT(e.aspect_fit.fit.K_mu_w_stderr, 1e-4);
   for (const PointSummary& p : e.points)
     EXPECT_NEAR(p.K_mu_w_mean, 0.12, 2e-4) << p.label;
 }
@@ -556,7 +553,7 @@ GroupedAspects grouped_aspects(const std::vector<std::string>& labels_after_aspe
 TEST(Summarize, AspectRatioFitPerGroupOfTheOtherValues) {
   const GroupedAspects g = grouped_aspects({"contacts.mu_w=0.5", "contacts.mu_w=1"});
   const EnsembleSummary e = summarize(g.records, g.points);
-  EXPECT_FALSE(e.aspect_fit_valid);  // S0 repeats across the groups
+  EXPECT_FALSE(e.aspect_fit.valid);  // S0 repeats across the groups
   ASSERT_EQ(e.aspect_group_fits.size(), 2u);
   for (size_t k = 0; k < 2; ++k) {
     const AspectGroupFit& a = e.aspect_group_fits[k];
@@ -575,8 +572,8 @@ TEST(Summarize, AspectRatioFitPerGroupOfTheOtherValues) {
   // The aspect ratio alone is one group: the whole fit, no groups.
   const GroupedAspects alone = grouped_aspects({""});
   const EnsembleSummary one = summarize(alone.records, alone.points);
-  EXPECT_TRUE(one.aspect_fit_valid);
-  EXPECT_NEAR(one.aspect_fit.K_mu_w, 0.1, 1e-4);
+  EXPECT_TRUE(one.aspect_fit.valid);
+  EXPECT_NEAR(one.aspect_fit.fit.K_mu_w, 0.1, 1e-4);
   EXPECT_TRUE(one.aspect_group_fits.empty());
   // Labels without the aspect ratio first (S0 varied through the layers, say) form no groups.
   const AspectEnsemble plain = aspect_ensemble({1.0, 2.0});
@@ -605,17 +602,41 @@ TEST(Summarize, PointsThatDifferInMoreThanS0AreNeverPooled) {
   const GroupedAspects spacings = labelled_points({{1.0, "s=1.01", 0.025}, {2.0, "s=1.01", 0.025},
                                                    {1.1, "s=1.05", 0.048}, {2.1, "s=1.05", 0.048}, {3.0, "s=1.1", 0.06}});
   const EnsembleSummary e = summarize(spacings.records, spacings.points);
-  EXPECT_FALSE(e.aspect_fit_valid);
-  EXPECT_EQ(e.aspect_fit.points, 5);  // usable points
+  EXPECT_FALSE(e.aspect_fit.valid);
+  EXPECT_EQ(e.aspect_fit.fit.points, 5);  // usable points
   ASSERT_EQ(e.aspect_group_fits.size(), 2u);  // s=1.1 has one point
   EXPECT_NEAR(e.aspect_group_fits[0].fit.K_mu_w, 0.025, 1e-4);
   EXPECT_NEAR(e.aspect_group_fits[1].fit.K_mu_w, 0.048, 1e-4);
   const GroupedAspects zipped = labelled_points({{1.0, "mu_w=0.5", 0.03}, {2.0, "mu_w=1", 0.06}});
   const EnsembleSummary z = summarize(zipped.records, zipped.points);
-  EXPECT_FALSE(z.aspect_fit_valid);
+  EXPECT_FALSE(z.aspect_fit.valid);
   EXPECT_TRUE(z.aspect_group_fits.empty());
   EXPECT_NE(format_summary(z).find("\naspect-ratio fit: none (the points differ in more than S0, and no two in S0 alone)\n"),
             std::string::npos) << format_summary(z);
+}
+
+// The grouping both the fit and the table use: groups in order of first appearance, members
+// ascending; none when the rest of the labels takes one value or a label lacks the aspect ratio.
+TEST(AspectGroups, GroupPointsByTheRestOfTheirLabels) {
+  const auto points = [](const std::vector<std::string>& labels) {
+    std::vector<PointSummary> p(labels.size());
+    for (size_t i = 0; i < labels.size(); ++i) p[i].label = labels[i];
+    return p;
+  };
+  const std::vector<AspectGroup> g = aspect_groups(points(
+      {"aspect_ratio=1, mu_w=1", "aspect_ratio=1, mu_w=0.5", "aspect_ratio=2, mu_w=1", "aspect_ratio=3, mu_w=2",
+       "aspect_ratio=2, mu_w=0.5"}));
+  ASSERT_EQ(g.size(), 3u);
+  EXPECT_EQ(g[0].group, "mu_w=1");
+  EXPECT_EQ(g[0].members, (std::vector<size_t>{0, 2}));
+  EXPECT_EQ(g[1].group, "mu_w=0.5");
+  EXPECT_EQ(g[1].members, (std::vector<size_t>{1, 4}));
+  EXPECT_EQ(g[2].group, "mu_w=2");
+  EXPECT_EQ(g[2].members, (std::vector<size_t>{3}));
+  EXPECT_TRUE(aspect_groups(points({"aspect_ratio=1, mu_w=1", "aspect_ratio=2, mu_w=1"})).empty());
+  EXPECT_TRUE(aspect_groups(points({"aspect_ratio=1", "aspect_ratio=2"})).empty());
+  EXPECT_TRUE(aspect_groups(points({"aspect_ratio=1, mu_w=1", "layers=40, mu_w=0.5"})).empty());
+  EXPECT_TRUE(aspect_groups(points({})).empty());
 }
 
 // A point with a single run has no standard error: it is left out of the weighted fit, which
@@ -628,10 +649,10 @@ TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {
     a.records.push_back({int64_t(i), int64_t(i / 3), &a.results[i]});
   a.points.push_back({3, "S0=5, one run"});
   const EnsembleSummary e = summarize(a.records, a.points);
-  ASSERT_TRUE(e.aspect_fit_valid);
-  EXPECT_TRUE(e.aspect_fit_weighted);
-  EXPECT_EQ(e.aspect_fit.points, 3);
-  EXPECT_EQ(e.aspect_fit_points_without_error, 1);
+  ASSERT_TRUE(e.aspect_fit.valid);
+  EXPECT_TRUE(e.aspect_fit.weighted);
+  EXPECT_EQ(e.aspect_fit.fit.points, 3);
+  EXPECT_EQ(e.aspect_fit.points_without_error, 1);
   ASSERT_TRUE(std::isnan(e.points[3].gamma_stderr));
   // By hand, over points 0-2: w = (Gamma / se)^2 (se of ln Gamma), K = -sum w S0 ln Gamma /
   // sum w S0^2, its error 1/sqrt(sum w S0^2) widened by sqrt(chi^2 / 2) if that exceeds 1.
@@ -650,9 +671,9 @@ TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {
     const double r = std::log(p.gamma_mean) + p.S0_mean * k;
     chi2 += w * r * r;
   }
-  EXPECT_NEAR(e.aspect_fit.K_mu_w, k, 1e-15);
-  EXPECT_NEAR(e.aspect_fit.K_mu_w_stderr, std::sqrt(std::max(1.0, chi2 / 2) / sww), 1e-15);
-  EXPECT_NEAR(e.aspect_fit.K_mu_w, 0.12, 1e-5);  // the 5 % outlier would pull it to 0.114
+  EXPECT_NEAR(e.aspect_fit.fit.K_mu_w, k, 1e-15);
+  EXPECT_NEAR(e.aspect_fit.fit.K_mu_w_stderr, std::sqrt(std::max(1.0, chi2 / 2) / sww), 1e-15);
+  EXPECT_NEAR(e.aspect_fit.fit.K_mu_w, 0.12, 1e-5);  // the 5 % outlier would pull it to 0.114
 
   // Only one point with an error: nothing to weight by, every point with equal weights.
   std::vector<RunResult> single{fall_run(std::exp(-0.12), 1.0), fall_run(std::exp(-0.24) * 1.02, 2.0),
@@ -662,27 +683,27 @@ TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {
                                    {3, 2, &single[3]}};
   const std::vector<PointInfo> pts{{0, "S0=1"}, {1, "S0=2"}, {2, "S0=3"}};
   const EnsembleSummary u = summarize(rec, pts);
-  ASSERT_TRUE(u.aspect_fit_valid);
-  EXPECT_FALSE(u.aspect_fit_weighted);
-  EXPECT_EQ(u.aspect_fit.points, 3);
-  EXPECT_EQ(u.aspect_fit_points_without_error, 0);
+  ASSERT_TRUE(u.aspect_fit.valid);
+  EXPECT_FALSE(u.aspect_fit.weighted);
+  EXPECT_EQ(u.aspect_fit.fit.points, 3);
+  EXPECT_EQ(u.aspect_fit.points_without_error, 0);
   // Equal weights: K = -sum S0 ln Gamma / sum S0^2 over the three means (point 1 is 2 % off
   // the law, so this is not what point 2 alone would give).
   double sy = 0.0;
   for (int i = 0; i < 3; ++i) sy += double(i + 1) * std::log(u.points[size_t(i)].gamma_mean);
-  EXPECT_NEAR(u.aspect_fit.K_mu_w, -sy / 14.0, 1e-15);
-  EXPECT_GT(std::abs(u.aspect_fit.K_mu_w - 0.12), 1e-3);
+  EXPECT_NEAR(u.aspect_fit.fit.K_mu_w, -sy / 14.0, 1e-15);
+  EXPECT_GT(std::abs(u.aspect_fit.fit.K_mu_w - 0.12), 1e-3);
 }
 
 TEST(Summarize, AspectRatioFitNeedsDistinctAspectRatios) {
   const AspectEnsemble one = aspect_ensemble({2.0});
-  EXPECT_FALSE(summarize(one.records, one.points).aspect_fit_valid);
+  EXPECT_FALSE(summarize(one.records, one.points).aspect_fit.valid);
   // Two points at one aspect ratio (say, two frictions) are not an aspect-ratio sweep.
   const AspectEnsemble repeated = aspect_ensemble({2.0, 2.0, 3.0});
   const EnsembleSummary e = summarize(repeated.records, repeated.points);
-  EXPECT_FALSE(e.aspect_fit_valid);
-  EXPECT_TRUE(std::isnan(e.aspect_fit.K_mu_w));
-  EXPECT_EQ(e.aspect_fit.points, 3);
+  EXPECT_FALSE(e.aspect_fit.valid);
+  EXPECT_TRUE(std::isnan(e.aspect_fit.fit.K_mu_w));
+  EXPECT_EQ(e.aspect_fit.fit.points, 3);
 }
 
 TEST(Summarize, ResultDoesNotDependOnTheOrderRunsArePassedIn) {
@@ -966,7 +987,7 @@ TEST(FormatSummary, NoAspectFitSaysPointsShareAnS0) {
   const std::vector<RunRecord> rec{{0, 0, &runs[0]}, {1, 1, &runs[1]}};
   const std::vector<PointInfo> pts{{0, "mu_w=1"}, {1, "mu_w=0.5"}};
   const EnsembleSummary e = summarize(rec, pts);
-  EXPECT_FALSE(e.aspect_fit_valid);
+  EXPECT_FALSE(e.aspect_fit.valid);
   EXPECT_NE(format_summary(e).find("\naspect-ratio fit: none (needs >= 2 points with Gamma, none sharing an S0; 2 usable)\n"),
             std::string::npos) << format_summary(e);
 }

@@ -123,26 +123,20 @@ struct AspectGroupFit {
 struct EnsembleSummary {
   std::vector<PointSummary> points;  // ascending point id
   // K mu_w by fit_K_mu_w_across_aspect_ratios() of (S0_mean, gamma_mean) over the usable
-  // points, those with finite gamma_mean > 0 and finite S0_mean. Valid only with at least 2
-  // usable points whose S0 values are pairwise distinct: two points whose S0 differ by no more
-  // than the sum of their run-to-run standard deviations of S0 are the same aspect ratio varied
-  // in something else (friction, say), and one law through them would mix piles that need not
-  // share K mu_w. When at least 2 usable points have a gamma_stderr > 0, the fit is weighted
-  // (aspect_fit_weighted) over those, and the usable points without one (a single run: NaN)
-  // are left out of it and counted in aspect_fit_points_without_error; with fewer, there is
-  // nothing to weight by and the fit takes every usable point with equal weights.
-  // aspect_fit.points is the number of points fitted. When invalid, aspect_fit is
-  // {NaN, NaN, number of usable points}, unweighted.
-  ExpFit aspect_fit{};
-  bool aspect_fit_valid = false;
-  bool aspect_fit_weighted = false;
-  int64_t aspect_fit_points_without_error = 0;
-  // When an ensemble sweeps something beside its aspect ratio (every point label starts with
-  // "aspect_ratio=", the plan's first dimension, and the rest, aspect_group_of(), takes at
-  // least two values), the points differ in more than S0: aspect_fit is then invalid, and this
-  // holds the same fit for each group of at least two points whose labels agree after the
-  // aspect ratio (points that differ in S0 alone), in the order the groups first appear. Empty
-  // otherwise; also when every group is a single point (a zip of the aspect ratio with others).
+  // points, those with finite gamma_mean > 0 and finite S0_mean (group ""). Valid only with at
+  // least 2 usable points whose S0 values are pairwise distinct: two points whose S0 differ by no
+  // more than the sum of their run-to-run standard deviations of S0 are the same aspect ratio
+  // varied in something else (friction, say), and one law through them would mix piles that need
+  // not share K mu_w. When at least 2 usable points have a gamma_stderr > 0, the fit is weighted
+  // over those, and the usable points without one (a single run: NaN) are left out of it and
+  // counted in points_without_error; with fewer, there is nothing to weight by and the fit takes
+  // every usable point with equal weights. fit.points is the number of points fitted. When
+  // invalid, fit is {NaN, NaN, number of usable points}, unweighted.
+  AspectGroupFit aspect_fit{};
+  // When the points differ in more than S0 (aspect_groups() is not empty), aspect_fit is
+  // invalid, and this holds the same fit for each group of at least two points that differ in
+  // S0 alone, in the order the groups first appear. Empty otherwise; also when every group is a
+  // single point (a zip of the aspect ratio with others).
   std::vector<AspectGroupFit> aspect_group_fits;
   int64_t runs = 0, failed_runs = 0;
   // Runs that were computed but are not among the runs summarised: target_standard_error left
@@ -168,6 +162,16 @@ EnsembleSummary summarize(std::span<const RunRecord> runs, std::span<const Point
 // "aspect_ratio=VALUE" alone), or nothing for a label that does not start with it. The plan
 // puts the aspect ratio first, and its value is a number, with no comma.
 std::optional<std::string> aspect_group_of(const std::string& label);
+
+// Points that share what aspect_group_of() leaves of their labels: they differ in S0 alone.
+struct AspectGroup {
+  std::string group;
+  std::vector<size_t> members;  // indices into the points, ascending
+};
+// The groups of `points` when they differ in more than S0: every label starts with the aspect
+// ratio (the plan's first dimension) and the rest takes at least two values. The groups come in
+// the order they first appear. Empty when the points differ in S0 alone, or are not labelled so.
+std::vector<AspectGroup> aspect_groups(std::span<const PointSummary> points);
 
 // Sample standard deviation (n - 1) over sqrt(n); NaN for fewer than 2 values.
 double standard_error(std::span<const double> values);

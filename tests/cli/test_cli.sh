@@ -15,6 +15,16 @@ cd "$W"
 fail() { echo "FAIL: $*"; exit 1; }
 # wait_exit PID: waits for the background job PID and sets `got` to its exit status.
 wait_exit() { set +e; wait "$1"; got=$?; set -e; }
+# expect_ignored_sigint PID WHAT OUTPUT: SIGINT leaves the job running; SIGTERM then ends it
+# with exit 143.
+expect_ignored_sigint() {
+  kill -s INT "$1"
+  sleep 0.5
+  kill -0 "$1" 2>/dev/null || fail "$2 started with SIGINT ignored ended on SIGINT: $(cat "$3")"
+  kill -s TERM "$1"
+  wait_exit "$1"
+  [ "$got" -eq 143 ] || fail "$2 started with SIGINT ignored: SIGTERM gave exit $got, expected 143: $(cat "$3")"
+}
 # expect CODE "TEXT" -- command...
 #   CODE 2 with TEXT not "Usage": bad input. stdout must be empty and stderr's first line must be
 #     exactly "fallens: TEXT"; a second line, if any, only the --help hint of command-line
@@ -84,12 +94,7 @@ printf 'contacts: {eps: 1, mu: 0, eps_w: 1, mu_w: 0}\nprotocol: {remove_piston: 
 "$FALLENS" run long.yaml -o ignored.h5 -q >ignored.out 2>&1 &
 pid=$!
 sleep 1
-kill -s INT "$pid"
-sleep 0.5
-kill -0 "$pid" 2>/dev/null || fail "a run started with SIGINT ignored ended on SIGINT: $(cat ignored.out)"
-kill -s TERM "$pid"
-wait_exit "$pid"
-[ "$got" -eq 143 ] || fail "a run started with SIGINT ignored: SIGTERM gave exit $got, expected 143"
+expect_ignored_sigint "$pid" "a run" ignored.out
 echo "ok: an ignored SIGINT stays ignored"
 # The same for an ensemble run without mpirun: its rank 0 keeps the ignored SIGINT too.
 printf 'scene_file: long.yaml\nseeds: [1]\n' > long-ens.yaml
@@ -100,12 +105,7 @@ pid=$!
 for _ in $(seq 200); do [ -f ignored-ens.h5.d/fingerprint ] && break; sleep 0.05; done
 [ -f ignored-ens.h5.d/fingerprint ] || fail "the ensemble did not start: $(cat ignored-ens.out)"
 sleep 0.5
-kill -s INT "$pid"
-sleep 0.5
-kill -0 "$pid" 2>/dev/null || fail "an ensemble started with SIGINT ignored ended on SIGINT: $(cat ignored-ens.out)"
-kill -s TERM "$pid"
-wait_exit "$pid"
-[ "$got" -eq 143 ] || fail "an ensemble started with SIGINT ignored: SIGTERM gave exit $got, expected 143: $(cat ignored-ens.out)"
+expect_ignored_sigint "$pid" "an ensemble" ignored-ens.out
 echo "ok: an ensemble's ignored SIGINT stays ignored"
 # Its checkpoint directory stays (a stamp, no run yet): the advice fits whose checkpoints they are.
 [ -f ignored-ens.h5.d/fingerprint ] || fail "the stopped ensemble left no checkpoint directory"
