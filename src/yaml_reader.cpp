@@ -9,6 +9,7 @@
 #include <cstring>
 #include <memory>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include <yaml-cpp/depthguard.h>
@@ -168,6 +169,50 @@ static void refuse_nul_bytes(const std::string& text, const std::string& file) {
   throw ConfigError(file, line, "syntax", "a NUL byte here (a YAML file is text)");
 }
 
+// The length of the UTF-8 sequence at text[at], or 0 if it is not one (RFC 3629: no overlong
+// forms, no surrogates, nothing past U+10FFFF).
+static size_t utf8_sequence_length(std::string_view text, size_t at) {
+  const auto byte = [&](size_t k) { return at + k < text.size() ? static_cast<unsigned char>(text[at + k]) : 0u; };
+  const auto continuation = [&](size_t k) { return (byte(k) & 0xc0u) == 0x80u; };
+  const unsigned c = byte(0);
+  if (c < 0x80) return 1;
+  size_t n = 0;
+  unsigned lo = 0x80, hi = 0xbf;  // the range of the second byte
+  if (c >= 0xc2 && c <= 0xdf) n = 2;
+  else if (c >= 0xe0 && c <= 0xef) {
+    n = 3;
+    if (c == 0xe0) lo = 0xa0;
+    if (c == 0xed) hi = 0x9f;
+  } else if (c >= 0xf0 && c <= 0xf4) {
+    n = 4;
+    if (c == 0xf0) lo = 0x90;
+    if (c == 0xf4) hi = 0x8f;
+  } else
+    return 0;
+  if (byte(1) < lo || byte(1) > hi) return 0;
+  for (size_t k = 2; k < n; ++k)
+    if (!continuation(k)) return 0;
+  return n;
+}
+
+// yaml-cpp reads bytes that are not UTF-8 as they are, but its emitter writes them as U+FFFD:
+// a name with one (a file saved as Latin-1, say) would differ in the canonical scene a run
+// stores and each rank of an ensemble reads back, and the output's UTF-8 strings would not be.
+static void refuse_invalid_utf8(const std::string& text, const std::string& file) {
+  for (size_t at = 0; at < text.size();) {
+    const size_t n = utf8_sequence_length(text, at);
+    if (n == 0) {
+      const size_t newline = at == 0 ? std::string::npos : text.rfind('\n', at - 1);
+      const size_t column = at - (newline == std::string::npos ? 0 : newline + 1) + 1;
+      const auto line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+      throw ConfigError(file, line, "syntax",
+                        shown_byte(text, static_cast<int>(at)) + " at column " + std::to_string(column) +
+                            " is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
+    }
+    at += n;
+  }
+}
+
 // Aliases (*name) share the node they name, so a few lines of nested aliases make a tree of
 // 10^8 nodes and more (each level of `a2: [*a1, *a1, ...]` multiplies it): every walk over it,
 // this one first, would take hours. A configuration, sweeps and seed lists included, holds far
@@ -201,6 +246,7 @@ static void refuse_nul_scalars(const YAML::Node& node, const std::string& path, 
 
 YAML::Node load_yaml(const std::string& text, const std::string& file) {
   refuse_nul_bytes(text, file);
+  refuse_invalid_utf8(text, file);
   // The documents are walked here, not with YAML::LoadAll: yaml-cpp 0.7 (Debian 12) cannot get
   // past a token that no rule takes, such as a ',' outside any [list] or {map}. It then reads an
   // empty document at that place again and again, and LoadAll keeps them all until memory runs

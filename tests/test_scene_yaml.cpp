@@ -410,6 +410,26 @@ TEST(SceneYaml, NulByteInTheFileIsRefused) {
   EXPECT_EQ(error_of(text), "bad.yaml:2: syntax: a NUL byte here (a YAML file is text)");
 }
 
+// yaml-cpp's emitter writes a byte that is not UTF-8 as U+FFFD: the canonical scene a run stores,
+// and that each rank of an ensemble reads back, would hold another name than the file.
+TEST(SceneYaml, BytesThatAreNotUtf8AreRefused) {
+  EXPECT_EQ(error_of("gravity: 9.81\nname: caf\xe9\n"),
+            "bad.yaml:2: syntax: byte 0xe9 at column 10 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
+  EXPECT_EQ(error_of("\xffname: x\n"),
+            "bad.yaml:1: syntax: byte 0xff at column 1 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
+  // Overlong forms, surrogates, code points past U+10FFFF and cut sequences are not UTF-8 either.
+  const std::pair<std::string, std::string> bad_and_first_byte[] = {
+      {"\xc0\xaf", "0xc0"}, {"\xe0\x80\xaf", "0xe0"}, {"\xed\xa0\x80", "0xed"},
+      {"\xf4\x90\x80\x80", "0xf4"}, {"\xe2\x82", "0xe2"}, {"\x80", "0x80"}};
+  for (const auto& [bad, first_byte] : bad_and_first_byte)
+    EXPECT_EQ(error_of("name: a" + bad + "\n"), "bad.yaml:1: syntax: byte " + first_byte +
+                                                 " at column 8 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)")
+        << first_byte;
+  // Two-, three- and four-byte characters and a byte order mark are read as they are.
+  EXPECT_EQ(parse_scene_text("\xef\xbb\xbfname: \xce\xbc-\xe2\x82\xac-\xf0\x9f\x98\x80-\xf4\x8f\xbf\xbf\n", "ok.yaml").name,
+            "\xce\xbc-\xe2\x82\xac-\xf0\x9f\x98\x80-\xf4\x8f\xbf\xbf");
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Scene, SceneYamlErrors,
     testing::Values(
@@ -641,12 +661,13 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:1: measure.top.dt: the measurements would hold 1.0000001e+08 values in all "
                  "(limit 1e+08); the most, 5e+07, in the top-of-pile series: raise dt or shorten "
                  "protocol.t_end"},
-        BadInput{"ControlAndNonUtf8BytesEscaped", "gravity: \x01\xfe\x7f \xc2\xb5g\n",
-                 "bad.yaml:1: gravity: must be a number, got '\\x01\\xFE\\x7F \xc2\xb5g'"},
-        // C1 CSI (U+009B), a bidi override (U+202E), an overlong '/' and a surrogate: escaped.
+        BadInput{"ControlBytesEscaped", "gravity: \x01\x7f \xc2\xb5g\n",
+                 "bad.yaml:1: gravity: must be a number, got '\\x01\\x7F \xc2\xb5g'"},
+        // C1 CSI (U+009B) and a bidi override (U+202E): escaped.
         BadInput{"TerminalControlsAndIllFormedUtf8Escaped",
                  "gravity: \"\\u009B31m\\u202Ex\"\n",
                  "bad.yaml:1: gravity: must be a number, got '\\xC2\\x9B31m\\xE2\\x80\\xAEx'"},
-        BadInput{"OverlongAndSurrogateUtf8Escaped", "gravity: \xc0\xaf\xed\xa0\x80\n",
-                 "bad.yaml:1: gravity: must be a number, got '\\xC0\\xAF\\xED\\xA0\\x80'"}),
+        BadInput{"OverlongUtf8Refused", "gravity: \xc0\xaf\xed\xa0\x80\n",
+                 "bad.yaml:1: syntax: byte 0xc0 at column 10 is not UTF-8 (a YAML file is UTF-8 text; "
+                 "was it saved in another encoding?)"}),
     [](const testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
