@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <string_view>
 
 #include "fallens/config_error.hpp"
 #include "fallens/initial_state.hpp"
@@ -739,10 +740,33 @@ std::string num(double v) {
   return text;
 }
 
+// `s` as a YAML double-quoted scalar that reads back exactly. yaml-cpp's emitter writes
+// noncharacters (U+FFFE, U+10FFFF, ...) as U+FFFD. `s` is UTF-8 (load_yaml refuses other text):
+// what YAML 1.2 does not count as printable (C0 and C1 controls, DEL, U+FEFF, U+FFFE, U+FFFF) is
+// escaped, '"' and '\\' too, and the rest written as it is.
 std::string quoted(const std::string& s) {
-  YAML::Emitter out;
-  out << YAML::DoubleQuoted << s;
-  return out.c_str();
+  std::string out = "\"";
+  char escape[12];
+  for (size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const size_t n = std::min(s.size() - i, c < 0x80 ? size_t{1} : c < 0xe0 ? size_t{2} : c < 0xf0 ? size_t{3} : size_t{4});
+    const std::string_view character(s.data() + i, n);
+    i += n;
+    const auto byte = [&](size_t k) { return static_cast<unsigned>(static_cast<unsigned char>(character[k])); };
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f || (c == 0xc2 && n == 2 && byte(1) < 0xa0)) {
+      std::snprintf(escape, sizeof escape, "\\x%02X", n == 1 ? c : byte(1));
+      out += escape;
+    } else if (character == "\xef\xbb\xbf" || character == "\xef\xbf\xbe" || character == "\xef\xbf\xbf") {
+      std::snprintf(escape, sizeof escape, "\\u%04X", ((c & 0x0fu) << 12) | ((byte(1) & 0x3fu) << 6) | (byte(2) & 0x3fu));
+      out += escape;
+    } else {
+      out += character;
+    }
+  }
+  return out + "\"";
 }
 
 std::string list(const std::vector<double>& values) {

@@ -155,6 +155,20 @@ TEST(SceneYaml, RoundTripOfDefaultsAndOfThePaperScene) {
   expect_same(round_trip(paper), paper);
 }
 
+// A name is stored as it is, whatever UTF-8 it holds: yaml-cpp's emitter wrote noncharacters
+// (U+FFFE, U+1FFFE, U+10FFFF) as U+FFFD, so the canonical scene named another pile.
+TEST(SceneYaml, RoundTripOfNamesWithAnyCharacter) {
+  for (const std::string name :
+       {"pile \"1\" \\ 2", "tab\there\nnewline\r\x01\x1b\x7f", "C1 \xc2\x80\xc2\x85\xc2\x9f, NBSP \xc2\xa0",
+        "BOM \xef\xbb\xbf, U+FFFE \xef\xbf\xbe, U+FFFF \xef\xbf\xbf, U+FFFD \xef\xbf\xbd",
+        "U+1FFFE \xf0\x9f\xbf\xbe, U+10FFFF \xf4\x8f\xbf\xbf, \xce\xbc \xe2\x82\xac \xf0\x9f\x98\x80",
+        " leading and trailing spaces ", "# not a comment: [a, b] {c: d} &e *f !g |h >i"}) {
+    Scene s;
+    s.name = name;
+    EXPECT_EQ(round_trip(s).name, name) << scene_to_yaml(s);
+  }
+}
+
 TEST(SceneYaml, RoundTripOfBandsPaintedWithTheBaseValue) {
   // The strip carries the wall's own coefficients over the middle of the segment, so the
   // flattened map holds an interval equal to the base that the emitted form leaves out.
