@@ -160,6 +160,37 @@ TEST(FitFall, IgnoresPointsOutsideZeroToTMax) {
   EXPECT_GT(all.rms_residual, 0.1);                   // metres, against 14 um
 }
 
+// Standard errors by hand: h = 1 + 0.2 t - 0.3 t^2 + e on t = 0, 1, 2, 3 with g = 1, where
+// e = d (-1, 3, -3, 1) is orthogonal to 1, t and t^2, so Gamma = 0.6 exactly and the residual
+// sum is 20 d^2. With v0 fitted (p = 3, n - p = 1), [(A^T A)^-1] for Gamma is exactly 1:
+// gamma_stderr = d sqrt(20) (n - 2 would give d sqrt(10)). With v0 = 0.2 known (p = 2) it is
+// 4/49: gamma_stderr = sqrt(20 d^2 / 2 * 4 / 49) = d sqrt(40) / 7.
+TEST(FitFall, StandardErrorsByHand) {
+  const double d = 0.01, e[4] = {-d, 3 * d, -3 * d, d}, unit_g = 1.0;
+  std::vector<double> t, h;
+  for (int i = 0; i < 4; ++i) {
+    t.push_back(i);
+    h.push_back(1.0 + 0.2 * i - 0.3 * i * i + e[i]);
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  const FallFit free_v0 = fit_fall(t, h, unit_g, S0, inf);
+  EXPECT_EQ(free_v0.points, 4);
+  EXPECT_NEAR(free_v0.gamma, 0.6, 1e-13);
+  EXPECT_NEAR(free_v0.v0, 0.2, 1e-13);
+  EXPECT_NEAR(free_v0.gamma_stderr, d * std::sqrt(20.0), 1e-13);
+  EXPECT_NEAR(free_v0.K_mu_w_stderr, free_v0.gamma_stderr / (0.6 * S0), 1e-13);
+  EXPECT_NEAR(free_v0.rms_residual, d * std::sqrt(5.0), 1e-13);
+  const FallFit known_v0 = fit_fall(t, h, unit_g, S0, inf, 0.2);
+  EXPECT_NEAR(known_v0.gamma, 0.6, 1e-13);
+  EXPECT_NEAR(known_v0.gamma_stderr, d * std::sqrt(40.0) / 7.0, 1e-13);
+  // t_max on a sample keeps it: [0, t_max] is closed. Without t = 3 three points are too few.
+  t.push_back(4.0);
+  h.push_back(-100.0);  // a crack's jump, after t_max
+  const FallFit cut = fit_fall(t, h, unit_g, S0, 3.0);
+  EXPECT_EQ(cut.points, 4);
+  EXPECT_NEAR(cut.gamma, 0.6, 1e-13);
+}
+
 TEST(FitFall, FixedZeroInitialVelocity) {
   const Trajectory tr = fall(0.0, 0, 100);
   const FallFit f = fit_fall(tr.t, tr.h, g, S0, 0.2, 0.0);

@@ -299,15 +299,16 @@ TEST(Summarize, CrackHeightsLandInTheirBinsAndDensitiesIntegrateToOne) {
 TEST(Summarize, LastingCracksAreCountedAndBinnedApart) {
   std::vector<RunResult> runs(2, fall_run(0.8, 2.0));
   runs[0].cracks = {crack(0.12, false), crack(0.34, true), crack(0.7, false)};
-  runs[1].cracks = {crack(0.18, true), crack(0.9, false)};
+  runs[1].cracks = {crack(0.18, true), crack(0.9, false), crack(0.5, false)};
   runs[0].cracks[0].lasting = runs[0].cracks[2].lasting = runs[1].cracks[0].lasting = true;
+  runs[1].cracks[2].lasting = true;  // exactly h0/2 is not below
   SummaryOptions o;
   o.histogram_bins = 5;
   const PointSummary p = summarize(records(runs), one_point, o).points[0];
-  EXPECT_EQ(p.lasting_cracks, 3);
+  EXPECT_EQ(p.lasting_cracks, 4);
   EXPECT_EQ(p.lasting_below_half, 2);
-  EXPECT_EQ(p.lasting_crack_counts, (std::vector<int64_t>{2, 0, 0, 1, 0}));
-  EXPECT_NEAR(p.lasting_crack_density[0], 2.0 / (3 * 0.2), 1e-12);
+  EXPECT_EQ(p.lasting_crack_counts, (std::vector<int64_t>{2, 0, 1, 1, 0}));
+  EXPECT_NEAR(p.lasting_crack_density[0], 2.0 / (4 * 0.2), 1e-12);
   EXPECT_EQ(p.stable_crack_counts, (std::vector<int64_t>{1, 1, 0, 0, 0}));
 }
 

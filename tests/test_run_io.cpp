@@ -10,11 +10,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sample_run_result.hpp"
+#include "same_bits.hpp"
 
 namespace fallens {
 namespace {
@@ -166,6 +168,39 @@ TEST_F(RunIo, FullRunRoundTripsExactly) {
   EXPECT_EQ(g.children(),
             (std::vector<std::string>{"blocks", "cracks", "energy", "packing", "pressure", "scene",
                                       "snapshots", "timing", "top"}));
+}
+
+// Each indicator under its own name, read raw as h5py and the tools read it: a round trip
+// through the one visitor that writes and reads them cannot see two names swapped.
+TEST_F(RunIo, IndicatorsAreStoredUnderTheirOwnNames) {
+  const RunResult r = full_sample_run(sample_scene());
+  write_sample_file(r);
+  const h5::File f = h5::File::open_read(path("runs.h5"));
+  const h5::Group g = f.root().open_group("runs/000000");
+  EXPECT_EQ(g.attr_string("status"), r.status);
+  EXPECT_EQ(g.attr_string("message"), r.message);
+  const std::pair<const char*, int64_t> counts[] = {
+      {"pair_collisions", r.pair_collisions}, {"wall_collisions", r.wall_collisions},
+      {"piston_collisions", r.piston_collisions}, {"shell_crossings", r.shell_crossings},
+      {"stale_events", r.stale_events}, {"tc_collisions", r.tc_collisions},
+      {"particles", r.particles}, {"fall_points", r.fall.points}};
+  for (const auto& [name, value] : counts) EXPECT_EQ(g.attr_int(name), value) << name;
+  const std::pair<const char*, double> reals[] = {
+      {"end_time", r.end_time}, {"tc_fraction", r.tc_fraction}, {"max_overlap", r.max_overlap},
+      {"energy_residual", r.energy_residual}, {"v_rms_t0", r.v_rms_t0}, {"v_rms_relaxed", r.v_rms_relaxed},
+      {"fall_gamma", r.fall.gamma}, {"fall_gamma_stderr", r.fall.gamma_stderr}, {"fall_K_mu_w", r.fall.K_mu_w},
+      {"fall_K_mu_w_stderr", r.fall.K_mu_w_stderr}, {"fall_S0", r.fall.S0}, {"fall_h0", r.fall.h0},
+      {"fall_t_fit_end", r.fall.t_fit_end}, {"fall_gamma_half", r.fall.gamma_half},
+      {"fall_rms_residual", r.fall.rms_residual}};
+  for (const auto& [name, value] : reals) EXPECT_TRUE(same_bits(g.attr_double(name), value)) << name;
+  // Values that two fields share would hide a swap between them.
+  std::set<double> distinct;
+  for (const auto& [name, value] : reals) distinct.insert(value);
+  for (const auto& [name, value] : counts) distinct.insert(static_cast<double>(value));
+  EXPECT_EQ(distinct.size(), std::size(reals) + std::size(counts));
+  const h5::Group timing = g.open_group("timing");
+  EXPECT_EQ(timing.attr_double("wall_seconds"), r.wall_seconds);
+  EXPECT_EQ(timing.attr_double("cpu_seconds"), r.cpu_seconds);
 }
 
 // A run file of fallens 0.2 has no cracks/mass_below: it still reads, with NaN there.

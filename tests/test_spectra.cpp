@@ -200,6 +200,26 @@ TEST(PowerLawSlope, ExactPowerLawAndExcludedBins) {
   EXPECT_TRUE(std::isnan(few.alpha));
 }
 
+// The slope's standard error by hand: residuals r = (+d, -d, -d, +d) about P = f^-2 on
+// f = 1, 2, 4, 8 Hz are orthogonal to 1 and to the centred ln f, so alpha = 2 exactly, the
+// residual sum is 4 d^2 and sum (ln f - mean)^2 = 5 ln^2 2: with n - 2 = 2 degrees of freedom,
+// alpha_stderr = sqrt(4 d^2 / 2 / (5 ln^2 2)) = d sqrt(2/5) / ln 2 (n - 1 would give 0.0745).
+TEST(PowerLawSlope, StandardErrorByHand) {
+  const double d = 0.1, r[4] = {d, -d, -d, d};
+  Spectrum s;
+  for (int k = 0; k < 4; ++k) {
+    const double f = std::ldexp(1.0, k);
+    s.frequency.push_back(f);
+    s.power.push_back(std::exp(r[k]) / (f * f));
+  }
+  const SlopeFit fit = fit_power_law_slope(s, 0.0, 10.0);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_EQ(fit.points, 4);
+  EXPECT_NEAR(fit.alpha, 2.0, 1e-14);
+  EXPECT_NEAR(fit.alpha_stderr, d * std::sqrt(0.4) / std::log(2.0), 1e-14);
+  EXPECT_NEAR(fit.alpha_stderr, 0.0912440, 1e-7);
+}
+
 Spectrum toy(std::vector<double> f, std::vector<double> p) { return {std::move(f), std::move(p), 1}; }
 
 TEST(MeanSpectrum, MeanAndStandardErrorPerBin) {
