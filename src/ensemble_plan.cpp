@@ -448,7 +448,7 @@ EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& sou
   EnsemblePlan plan;
   plan.source = source_name;
   plan.yaml_text = text;
-  plan.name = std::filesystem::path(source_name).stem().string();
+  plan.name = detail::valid_utf8(std::filesystem::path(source_name).stem().string());  // any bytes
   const Item* name_item = f.get("name");
   if (name_item) {
     plan.name = r.string(*name_item);

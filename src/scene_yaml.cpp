@@ -623,7 +623,7 @@ Scene parse_scene_node(const YAML::Node& root, const Sources& sources) {
     s.name = r.string(*i);
     if (s.name.empty()) r.fail(*i, "must not be empty");
   } else if (const auto stem = std::filesystem::path(sources.file).stem().string(); !stem.empty()) {
-    s.name = stem;
+    s.name = detail::valid_utf8(stem);  // a file name may hold any bytes
   }
 
   const Fields contacts(r, section(top, "contacts"), kContactKeys);
@@ -740,31 +740,36 @@ std::string num(double v) {
   return text;
 }
 
-// `s` as a YAML double-quoted scalar that reads back exactly. yaml-cpp's emitter writes
-// noncharacters (U+FFFE, U+10FFFF, ...) as U+FFFD. `s` is UTF-8 (load_yaml refuses other text):
-// what YAML 1.2 does not count as printable (C0 and C1 controls, DEL, U+FEFF, U+FFFE, U+FFFF) is
-// escaped, '"' and '\\' too, and the rest written as it is.
+// `s` as a YAML double-quoted scalar that reads back exactly (yaml-cpp's emitter wrote
+// noncharacters such as U+FFFE and U+10FFFF as U+FFFD). What YAML 1.2 would not read as it is
+// in a document is escaped: C0 controls, DEL and C1 controls (line breaks and NEL included, so
+// that the scalar stays on one line), U+FEFF, U+FFFE and U+FFFF, and '"' and '\\'. A byte that
+// is no UTF-8 character (a Scene built in code may hold one; a parsed one cannot) is written as
+// U+FFFD, so the text stays UTF-8 and nothing it holds can end the scalar.
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   char escape[12];
-  for (size_t i = 0; i < s.size();) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    const size_t n = std::min(s.size() - i, c < 0x80 ? size_t{1} : c < 0xe0 ? size_t{2} : c < 0xf0 ? size_t{3} : size_t{4});
-    const std::string_view character(s.data() + i, n);
-    i += n;
-    const auto byte = [&](size_t k) { return static_cast<unsigned>(static_cast<unsigned char>(character[k])); };
-    if (c == '"' || c == '\\') {
+  for (size_t at = 0; at < s.size();) {
+    uint32_t code = 0;
+    const size_t n = detail::utf8_character(s, at, &code);
+    if (n == 0) {
+      out += "\\uFFFD";
+      ++at;
+      continue;
+    }
+    if (code == '"' || code == '\\') {
       out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20 || c == 0x7f || (c == 0xc2 && n == 2 && byte(1) < 0xa0)) {
-      std::snprintf(escape, sizeof escape, "\\x%02X", n == 1 ? c : byte(1));
+      out += static_cast<char>(code);
+    } else if (code < 0x20 || (code >= 0x7F && code <= 0x9F)) {
+      std::snprintf(escape, sizeof escape, "\\x%02X", static_cast<unsigned>(code));
       out += escape;
-    } else if (character == "\xef\xbb\xbf" || character == "\xef\xbf\xbe" || character == "\xef\xbf\xbf") {
-      std::snprintf(escape, sizeof escape, "\\u%04X", ((c & 0x0fu) << 12) | ((byte(1) & 0x3fu) << 6) | (byte(2) & 0x3fu));
+    } else if (code == 0xFEFF || code == 0xFFFE || code == 0xFFFF) {
+      std::snprintf(escape, sizeof escape, "\\u%04X", static_cast<unsigned>(code));
       out += escape;
     } else {
-      out += character;
+      out.append(s, at, n);
     }
+    at += n;
   }
   return out + "\"";
 }

@@ -35,16 +35,11 @@ std::string describe(const YAML::Node& node) {
   return "'" + shown(node.Scalar()) + "'";
 }
 
-// The length of the well-formed UTF-8 sequence of two to four bytes at `at` that a terminal
-// prints as a character, 0 if there is none: names such as "μ_w" stay readable, while binary
-// bytes, ill-formed sequences (overlong, surrogates, beyond U+10FFFF) and characters that
-// steer a terminal (C1 controls such as CSI U+009B, bidi overrides U+202A-E and U+2066-9) are
-// escaped byte by byte.
-static size_t utf8_sequence(std::string_view text, size_t at) {
+size_t utf8_character(std::string_view text, size_t at, uint32_t* code_point) {
   const auto lead = static_cast<unsigned char>(text[at]);
-  const size_t n = lead < 0xC2 ? 0 : lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : lead < 0xF5 ? 4 : 0;
+  const size_t n = lead < 0x80 ? 1 : lead < 0xC2 ? 0 : lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : lead < 0xF5 ? 4 : 0;
   if (n == 0 || at + n > text.size()) return 0;
-  uint32_t code = lead & (0x7F >> n);
+  uint32_t code = n == 1 ? lead : lead & (0x7Fu >> n);
   for (size_t k = 1; k < n; ++k) {
     const auto byte = static_cast<unsigned char>(text[at + k]);
     if ((byte & 0xC0) != 0x80) return 0;
@@ -52,7 +47,28 @@ static size_t utf8_sequence(std::string_view text, size_t at) {
   }
   const uint32_t least[] = {0, 0, 0x80, 0x800, 0x10000};
   if (code < least[n] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return 0;
-  if (code <= 0x9F || (code >= 0x202A && code <= 0x202E) || (code >= 0x2066 && code <= 0x2069)) return 0;
+  if (code_point) *code_point = code;
+  return n;
+}
+
+std::string valid_utf8(std::string_view text) {
+  std::string out;
+  for (size_t at = 0; at < text.size();) {
+    const size_t n = utf8_character(text, at);
+    out += n > 0 ? text.substr(at, n) : std::string_view("\xEF\xBF\xBD");
+    at += std::max<size_t>(n, 1);
+  }
+  return out;
+}
+
+// The length of the character of two to four bytes at `at` that a terminal prints as such, 0
+// if there is none: names such as "μ_w" stay readable, while binary bytes, ill-formed sequences
+// and characters that steer a terminal (C1 controls such as CSI U+009B, bidi overrides
+// U+202A-E and U+2066-9) are escaped byte by byte.
+static size_t printable_utf8_sequence(std::string_view text, size_t at) {
+  uint32_t code = 0;
+  const size_t n = utf8_character(text, at, &code);
+  if (n < 2 || code <= 0x9F || (code >= 0x202A && code <= 0x202E) || (code >= 0x2066 && code <= 0x2069)) return 0;
   return n;
 }
 
@@ -73,7 +89,7 @@ std::string shown(std::string_view text) {
     const auto byte = static_cast<unsigned char>(text[k]);
     if (byte >= 0x20 && byte < 0x7F) {
       out += text[k++];
-    } else if (const size_t n = utf8_sequence(text, k); n > 0) {
+    } else if (const size_t n = printable_utf8_sequence(text, k); n > 0) {
       out.append(text, k, n);
       k += n;
     } else {
@@ -169,41 +185,19 @@ static void refuse_nul_bytes(const std::string& text, const std::string& file) {
   throw ConfigError(file, line, "syntax", "a NUL byte here (a YAML file is text)");
 }
 
-// The length of the UTF-8 sequence at text[at], or 0 if it is not one (RFC 3629: no overlong
-// forms, no surrogates, nothing past U+10FFFF).
-static size_t utf8_sequence_length(std::string_view text, size_t at) {
-  const auto byte = [&](size_t k) { return at + k < text.size() ? static_cast<unsigned char>(text[at + k]) : 0u; };
-  const auto continuation = [&](size_t k) { return (byte(k) & 0xc0u) == 0x80u; };
-  const unsigned c = byte(0);
-  if (c < 0x80) return 1;
-  size_t n = 0;
-  unsigned lo = 0x80, hi = 0xbf;  // the range of the second byte
-  if (c >= 0xc2 && c <= 0xdf) n = 2;
-  else if (c >= 0xe0 && c <= 0xef) {
-    n = 3;
-    if (c == 0xe0) lo = 0xa0;
-    if (c == 0xed) hi = 0x9f;
-  } else if (c >= 0xf0 && c <= 0xf4) {
-    n = 4;
-    if (c == 0xf0) lo = 0x90;
-    if (c == 0xf4) hi = 0x8f;
-  } else
-    return 0;
-  if (byte(1) < lo || byte(1) > hi) return 0;
-  for (size_t k = 2; k < n; ++k)
-    if (!continuation(k)) return 0;
-  return n;
-}
-
-// yaml-cpp reads bytes that are not UTF-8 as they are, but its emitter writes them as U+FFFD:
-// a name with one (a file saved as Latin-1, say) would differ in the canonical scene a run
-// stores and each rank of an ensemble reads back, and the output's UTF-8 strings would not be.
+// yaml-cpp reads bytes that are not UTF-8 as they are, but the output's strings are UTF-8 (h5py
+// decodes them so), and its emitter wrote such a byte as U+FFFD: a name in a file saved as
+// Latin-1, say, would differ in the canonical scene a run stores and each rank reads back.
 static void refuse_invalid_utf8(const std::string& text, const std::string& file) {
   for (size_t at = 0; at < text.size();) {
-    const size_t n = utf8_sequence_length(text, at);
+    const size_t n = utf8_character(text, at);
     if (n == 0) {
+      // The column in characters, as an editor shows it: the line before `at` is valid UTF-8,
+      // so its characters are the bytes that do not continue one.
       const size_t newline = at == 0 ? std::string::npos : text.rfind('\n', at - 1);
-      const size_t column = at - (newline == std::string::npos ? 0 : newline + 1) + 1;
+      const auto from = text.begin() + static_cast<long>(newline == std::string::npos ? 0 : newline + 1);
+      const auto column = 1 + std::count_if(from, text.begin() + static_cast<long>(at),
+                                            [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; });
       const auto line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
       throw ConfigError(file, line, "syntax",
                         shown_byte(text, static_cast<int>(at)) + " at column " + std::to_string(column) +

@@ -115,6 +115,13 @@ class Fields {
 // escaped (\n, \t, \xNN), cut after kShownLength characters with "...".
 inline constexpr size_t kShownLength = 60;
 [[nodiscard]] std::string shown(std::string_view text);
+// The length of the UTF-8 character at text[at] (1 to 4 bytes), or 0 if the bytes there are
+// not one (RFC 3629: no overlong forms, no surrogates, nothing past U+10FFFF, no cut sequence);
+// its code point goes to *code_point when given.
+[[nodiscard]] size_t utf8_character(std::string_view text, size_t at, uint32_t* code_point = nullptr);
+// `text` with each byte that is not part of a UTF-8 character replaced by U+FFFD: for names
+// taken from file names, which may hold any bytes, where the output's strings are UTF-8.
+[[nodiscard]] std::string valid_utf8(std::string_view text);
 // The shortest decimal text that reads back as the same double.
 [[nodiscard]] std::string format_number(double value);
 // The value as one line of YAML (scalars as written, collections in flow style).

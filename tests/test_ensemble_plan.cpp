@@ -577,6 +577,10 @@ TEST(EnsemblePlan, TargetOutputAndName) {
                              "target_standard_error: {quantity: gamma, value: 0.01}\n"),
             "ens.yaml:7: target_standard_error: needs a fall in every run (gamma is fitted to it), and run 0 "
             "(seed=77) keeps its piston (protocol.remove_piston: false)");
+  // A file name may hold any bytes; the name, an HDF5 string, is UTF-8 (each other byte U+FFFD).
+  const EnsemblePlan latin1 = parse_ensemble_text(kTiny, "studies/caf\xe9.yaml", "studies");
+  EXPECT_EQ(latin1.name, "caf\xef\xbf\xbd");
+  EXPECT_EQ(latin1.output, "caf\xef\xbf\xbd.h5");
   const EnsemblePlan named = plan_of("name: other\noutput: out/x.h5\n" + kTiny);
   EXPECT_EQ(named.name, "other");
   EXPECT_EQ(named.output, "out/x.h5");

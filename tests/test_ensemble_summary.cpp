@@ -640,6 +640,18 @@ TEST(AspectGroups, GroupPointsByTheRestOfTheirLabels) {
   EXPECT_TRUE(aspect_groups(points({})).empty());
 }
 
+// With the points grouped, the invalid whole fit counts the usable points, a single run's
+// too; the build before counted those a pooled fit would have weighted (2 here, not 3).
+TEST(Summarize, GroupedPointsCountEveryUsablePoint) {
+  GroupedAspects g = labelled_points({{1.0, "s=a", 0.03}, {2.0, "s=a", 0.03}, {3.0, "s=b", 0.05}});
+  g.records.resize(7);  // point 2 keeps one run: no standard error, still usable
+  const EnsembleSummary e = summarize(g.records, g.points);
+  EXPECT_FALSE(e.aspect_fit.valid);
+  EXPECT_EQ(e.aspect_fit.fit.points, 3);
+  ASSERT_EQ(e.aspect_group_fits.size(), 1u);  // s=b has one point
+  EXPECT_EQ(e.aspect_group_fits[0].fit.points, 2);
+}
+
 // A point with a single run has no standard error: it is left out of the weighted fit, which
 // the other points make as if it were not there, instead of turning the fit to equal weights.
 TEST(Summarize, AspectRatioFitLeavesOutPointsWithoutAnError) {

@@ -169,6 +169,21 @@ TEST(SceneYaml, RoundTripOfNamesWithAnyCharacter) {
   }
 }
 
+// A name taken from a file name, which may hold any bytes, is made UTF-8 (each other byte
+// U+FFFD), and a Scene built in code with such a name still gives text that reads back and
+// cannot end its quotes early.
+TEST(SceneYaml, NamesThatAreNotUtf8BecomeUtf8) {
+  const Scene from_file = parse_scene_text("gravity: 9.81\n", "/tmp/caf\xe9.yaml");
+  EXPECT_EQ(from_file.name, "caf\xef\xbf\xbd");
+  EXPECT_EQ(round_trip(from_file).name, from_file.name);
+  Scene s;
+  s.gravity = 9.81;
+  s.name = "a\xf0\"\ngravity: 5 #";  // a lead byte that would swallow '"' and the line break
+  const Scene back = parse_scene_text(scene_to_yaml(s), "round-trip.yaml");
+  EXPECT_EQ(back.name, "a\xef\xbf\xbd\"\ngravity: 5 #");
+  EXPECT_EQ(back.gravity, 9.81);
+}
+
 TEST(SceneYaml, RoundTripOfBandsPaintedWithTheBaseValue) {
   // The strip carries the wall's own coefficients over the middle of the segment, so the
   // flattened map holds an interval equal to the base that the emitted form leaves out.
@@ -434,11 +449,17 @@ TEST(SceneYaml, BytesThatAreNotUtf8AreRefused) {
   // Overlong forms, surrogates, code points past U+10FFFF and cut sequences are not UTF-8 either.
   const std::pair<std::string, std::string> bad_and_first_byte[] = {
       {"\xc0\xaf", "0xc0"}, {"\xe0\x80\xaf", "0xe0"}, {"\xed\xa0\x80", "0xed"},
-      {"\xf4\x90\x80\x80", "0xf4"}, {"\xe2\x82", "0xe2"}, {"\x80", "0x80"}};
+      {"\xf4\x90\x80\x80", "0xf4"}, {"\xf0\x8f\xbf\xbf", "0xf0"}, {"\xf5\x80\x80\x80", "0xf5"},
+      {"\xe2\x82", "0xe2"}, {"\x80", "0x80"}};
   for (const auto& [bad, first_byte] : bad_and_first_byte)
     EXPECT_EQ(error_of("name: a" + bad + "\n"), "bad.yaml:1: syntax: byte " + first_byte +
                                                  " at column 8 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)")
         << first_byte;
+  // A sequence cut by the end of the file; the column counts characters, as an editor does.
+  EXPECT_EQ(error_of("name: a\xe2\x82"),
+            "bad.yaml:1: syntax: byte 0xe2 at column 8 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
+  EXPECT_EQ(error_of("name: \xce\xbc\xe2\x82\xac\xff\n"),
+            "bad.yaml:1: syntax: byte 0xff at column 9 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
   // Two-, three- and four-byte characters and a byte order mark are read as they are.
   EXPECT_EQ(parse_scene_text("\xef\xbb\xbfname: \xce\xbc-\xe2\x82\xac-\xf0\x9f\x98\x80-\xf4\x8f\xbf\xbf\n", "ok.yaml").name,
             "\xce\xbc-\xe2\x82\xac-\xf0\x9f\x98\x80-\xf4\x8f\xbf\xbf");
@@ -678,7 +699,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ControlBytesEscaped", "gravity: \x01\x7f \xc2\xb5g\n",
                  "bad.yaml:1: gravity: must be a number, got '\\x01\\x7F \xc2\xb5g'"},
         // C1 CSI (U+009B) and a bidi override (U+202E): escaped.
-        BadInput{"TerminalControlsAndIllFormedUtf8Escaped",
+        BadInput{"TerminalControlsEscaped",
                  "gravity: \"\\u009B31m\\u202Ex\"\n",
                  "bad.yaml:1: gravity: must be a number, got '\\xC2\\x9B31m\\xE2\\x80\\xAEx'"},
         BadInput{"OverlongUtf8Refused", "gravity: \xc0\xaf\xed\xa0\x80\n",
