@@ -175,14 +175,18 @@ static std::string shown_byte(const std::string& text, int pos) {
   return std::string("byte ") + hex;
 }
 
+// The 1-based line of byte `at`.
+static int line_at(const std::string& text, size_t at) {
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
 // The output stores a configuration's text and the strings in it (names, labels) as HDF5
 // strings, which end at a NUL: a file with one would fail only when its results are written,
 // after every run. Refused here, where the user can still be told the line and the key.
 static void refuse_nul_bytes(const std::string& text, const std::string& file) {
   const size_t at = text.find('\0');
   if (at == std::string::npos) return;
-  const auto line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-  throw ConfigError(file, line, "syntax", "a NUL byte here (a YAML file is text)");
+  throw ConfigError(file, line_at(text, at), "syntax", "a NUL byte here (a YAML file is text)");
 }
 
 // yaml-cpp reads bytes that are not UTF-8 as they are, but the output's strings are UTF-8 (h5py
@@ -198,8 +202,7 @@ static void refuse_invalid_utf8(const std::string& text, const std::string& file
       const auto from = text.begin() + static_cast<long>(newline == std::string::npos ? 0 : newline + 1);
       const auto column = 1 + std::count_if(from, text.begin() + static_cast<long>(at),
                                             [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; });
-      const auto line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-      throw ConfigError(file, line, "syntax",
+      throw ConfigError(file, line_at(text, at), "syntax",
                         shown_byte(text, static_cast<int>(at)) + " at column " + std::to_string(column) +
                             " is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
     }

@@ -439,8 +439,8 @@ TEST(SceneYaml, NulByteInTheFileIsRefused) {
   EXPECT_EQ(error_of(text), "bad.yaml:2: syntax: a NUL byte here (a YAML file is text)");
 }
 
-// yaml-cpp's emitter writes a byte that is not UTF-8 as U+FFFD: the canonical scene a run stores,
-// and that each rank of an ensemble reads back, would hold another name than the file.
+// A byte that is not UTF-8 would reach the output's UTF-8 strings, and yaml-cpp's emitter wrote
+// it as U+FFFD into the canonical scene a run stores and each rank reads back.
 TEST(SceneYaml, BytesThatAreNotUtf8AreRefused) {
   EXPECT_EQ(error_of("gravity: 9.81\nname: caf\xe9\n"),
             "bad.yaml:2: syntax: byte 0xe9 at column 10 is not UTF-8 (a YAML file is UTF-8 text; was it saved in another encoding?)");
