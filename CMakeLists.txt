@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(fallens VERSION 0.5.3 LANGUAGES C CXX)
+project(fallens VERSION 0.5.4 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

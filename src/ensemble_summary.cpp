@@ -274,6 +274,7 @@ void fit_aspect_ratios(EnsembleSummary& e, std::span<const double> S0_sd) {
     if (group.members.size() < 2) continue;  // a zip's groups are single points
     AspectGroupFit fit = fit_aspect_ratios(e, S0_sd, group.members);
     fit.group = group.group;
+    for (const size_t i : group.members) fit.point_ids.push_back(e.points[i].point);
     e.aspect_group_fits.push_back(std::move(fit));
   }
 }

@@ -163,6 +163,7 @@ void write_summary(h5::Group& summary_group, const EnsembleSummary& s) {
   for (size_t k = 0; k < s.aspect_group_fits.size(); ++k) {
     h5::Group ag = g.create_group("aspect_groups/" + point_group_name(static_cast<int64_t>(k)));
     ag.set_attr("group", s.aspect_group_fits[k].group);
+    ag.write("point_ids", s.aspect_group_fits[k].point_ids);
     write_aspect_fit(ag, "", s.aspect_group_fits[k]);
   }
 
@@ -195,6 +196,8 @@ EnsembleSummary read_summary(const h5::Group& summary_group) {
     const h5::Group ag = g.open_group("aspect_groups/" + point_group_name(k));
     AspectGroupFit a = read_aspect_fit(ag, "");
     a.group = ag.attr_string("group");
+    // The groups' point ids came in 0.5.4; a reader of a 0.5.3 file knows the groups only by name.
+    if (ag.has("point_ids")) a.point_ids = ag.read_int64s("point_ids");
     s.aspect_group_fits.push_back(std::move(a));
   }
   // An ensemble without points writes no points/ group: create_group makes it with the first.

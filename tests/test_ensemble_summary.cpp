@@ -78,6 +78,7 @@ void expect_same_fit(const AspectGroupFit& x, const AspectGroupFit& y) {
   EXPECT_EQ(x.fit.points, y.fit.points);
   EXPECT_EQ(x.weighted, y.weighted);
   EXPECT_EQ(x.points_without_error, y.points_without_error);
+  EXPECT_EQ(x.point_ids, y.point_ids);
 }
 
 void expect_same_summary(const EnsembleSummary& a, const EnsembleSummary& b) {
@@ -563,6 +564,7 @@ TEST(Summarize, AspectRatioFitPerGroupOfTheOtherValues) {
     EXPECT_TRUE(a.weighted);
     EXPECT_EQ(a.fit.points, 3);
     EXPECT_NEAR(a.fit.K_mu_w, 0.1 * double(k + 1), 1e-4) << a.group;
+    EXPECT_EQ(a.point_ids, (k == 0 ? std::vector<int64_t>{0, 1, 2} : std::vector<int64_t>{3, 4, 5}));
   }
   const std::string text = format_summary(e);
   EXPECT_NE(text.find("\naspect-ratio fit Gamma0 = exp(-S0 K mu_w) per group of points that differ in S0 alone:\n"
@@ -579,6 +581,19 @@ TEST(Summarize, AspectRatioFitPerGroupOfTheOtherValues) {
   // Labels without the aspect ratio first (S0 varied through the layers, say) form no groups.
   const AspectEnsemble plain = aspect_ensemble({1.0, 2.0});
   EXPECT_TRUE(summarize(plain.records, plain.points).aspect_group_fits.empty());
+}
+
+// A group names its points by id, which need not be their place in the list (a shard's points,
+// or a plot that colours each point by its group from /summary alone).
+TEST(Summarize, AspectGroupsNameTheirPointsById) {
+  GroupedAspects g = grouped_aspects({"contacts.mu_w=0.5", "contacts.mu_w=1"});
+  for (PointInfo& p : g.points) p.point = 10 * p.point + 7;
+  for (RunRecord& r : g.records) r.point = 10 * r.point + 7;
+  std::reverse(g.points.begin(), g.points.end());
+  const EnsembleSummary e = summarize(g.records, g.points);
+  ASSERT_EQ(e.aspect_group_fits.size(), 2u);
+  EXPECT_EQ(e.aspect_group_fits[0].point_ids, (std::vector<int64_t>{7, 17, 27}));
+  EXPECT_EQ(e.aspect_group_fits[1].point_ids, (std::vector<int64_t>{37, 47, 57}));
 }
 
 // Labelled points "aspect_ratio=S0, rest", three runs each, Gamma = exp(-K S0).
@@ -608,6 +623,8 @@ TEST(Summarize, PointsThatDifferInMoreThanS0AreNeverPooled) {
   ASSERT_EQ(e.aspect_group_fits.size(), 2u);  // s=1.1 has one point
   EXPECT_NEAR(e.aspect_group_fits[0].fit.K_mu_w, 0.025, 1e-4);
   EXPECT_NEAR(e.aspect_group_fits[1].fit.K_mu_w, 0.048, 1e-4);
+  EXPECT_EQ(e.aspect_group_fits[0].point_ids, (std::vector<int64_t>{0, 1}));
+  EXPECT_EQ(e.aspect_group_fits[1].point_ids, (std::vector<int64_t>{2, 3}));  // not s=1.1's point 4
   const GroupedAspects zipped = labelled_points({{1.0, "mu_w=0.5", 0.03}, {2.0, "mu_w=1", 0.06}});
   const EnsembleSummary z = summarize(zipped.records, zipped.points);
   EXPECT_FALSE(z.aspect_fit.valid);

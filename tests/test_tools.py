@@ -317,6 +317,36 @@ class Tools(unittest.TestCase):
         ax = plot_ensemble.fig_error_vs_cpu(histories).axes[0]
         self.assertEqual([len(line.get_xdata()) for line in ax.get_lines()[::2]], [2, 1])
 
+    def test_plot_ensemble_colours_each_group_by_its_point_ids(self):
+        # /summary/aspect_groups/GGGG/point_ids says which points a group's line belongs to; the
+        # plot takes it from there, not from the labels. A 0.5.3 group has no point_ids.
+        sys.path.insert(0, TOOLS)
+        try:
+            import plot_ensemble
+        finally:
+            sys.path.remove(TOOLS)
+        path = os.path.join(self.d, "groups.h5")
+        with h5py.File(path, "w") as f:
+            f.attrs["creator"] = "fallens"
+            f.create_group("runs")
+            s = f.create_group("summary")
+            s.attrs.update(runs=8, failed_runs=0, point_count=4, aspect_fit_valid=0)
+            for point in range(4):
+                s.create_group(f"points/{point:04d}").attrs.update(
+                    point=point, label=f"p{point}", gamma_mean=0.9 - 0.1 * point,
+                    gamma_stderr=0.01, S0_mean=1.0 + point)
+            for k, (group, ids) in enumerate((("mu_w=1", [3, 0]), ("mu_w=0.5", [1]))):
+                a = s.create_group(f"aspect_groups/{k:04d}")
+                a.attrs.update(group=group, valid=0, K_mu_w=float("nan"),
+                               K_mu_w_stderr=float("nan"))
+                a["point_ids"] = np.array(ids, np.int64)
+            s.create_group("aspect_groups/0002").attrs.update(group="old", valid=0)
+        top, points = plot_ensemble.read_summary(path)
+        self.assertEqual([a["point_ids"] for a in top["aspect_groups"]], [[3, 0], [1], []])
+        ax = plot_ensemble.fig_gamma0(points, top).axes[0]
+        drawn = {c.lines[0].get_color(): sorted(c.lines[0].get_xdata()) for c in ax.containers}
+        self.assertEqual(drawn, {"C1": [1.0, 4.0], "C2": [2.0], "C0": [3.0]})
+
     def test_plot_ensemble_psd_legend_gives_the_jackknife_error(self):
         # alpha +- the jackknife error over runs where the summary has one; else the fit's,
         # marked: a single run (NaN) and a file written before the attribute existed (absent).

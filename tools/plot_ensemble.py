@@ -66,9 +66,14 @@ def read_summary(path):
                                        f"finished?)")
         s = f["summary"]
         top = {k: scalar(v) for k, v in s.attrs.items()}
-        # The aspect-ratio fit per group of points that differ in S0 alone (0.5.3 and later).
-        top["aspect_groups"] = [{k: scalar(v) for k, v in s["aspect_groups"][name].attrs.items()}
-                                for name in sorted(s.get("aspect_groups", {}))]
+        # The aspect-ratio fit per group of points that differ in S0 alone (0.5.3 and later),
+        # with the ids of the group's points (0.5.4 and later).
+        top["aspect_groups"] = []
+        for name in sorted(s.get("aspect_groups", {})):
+            g = s["aspect_groups"][name]
+            a = {k: scalar(v) for k, v in g.attrs.items()}
+            a["point_ids"] = [int(i) for i in g["point_ids"][()]] if "point_ids" in g else []
+            top["aspect_groups"].append(a)
         points = []
         for name in s.get("points", {}):
             g = s["points"][name]
@@ -165,11 +170,11 @@ def fig_gamma0(points, top):
     g = np.array([p["gamma_mean"] for p in points])
     err = np.array([p["gamma_stderr"] if finite(p["gamma_stderr"]) else math.nan for p in points])
     has_err = np.isfinite(err) & (err > 0)
-    # With a fit per group (0.5.3), each group's points take its line's colour: a group is the
-    # label's part after "aspect_ratio=VALUE, " (src/ensemble_summary.cpp, aspect_group_of).
-    colour_of = {a["group"]: f"C{i + 1}" for i, a in enumerate(top.get("aspect_groups", []))}
-    colours = np.array([colour_of.get(str(p.get("label", "")).partition(", ")[2], "C0")
-                        if str(p.get("label", "")).startswith("aspect_ratio=") else "C0" for p in points])
+    # With a fit per group, each group's points take its line's colour, by the point ids the
+    # group lists (a 0.5.3 file lists none: its points stay C0, its lines are coloured).
+    colour_of = {i: f"C{k + 1}" for k, a in enumerate(top.get("aspect_groups", []))
+                 for i in a.get("point_ids", [])}
+    colours = np.array([colour_of.get(p["point"], "C0") for p in points])
     for c in dict.fromkeys(colours):
         sel = has_err & (colours == c)
         if sel.any():

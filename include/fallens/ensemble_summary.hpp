@@ -115,6 +115,7 @@ struct PointSummary {
 // The aspect-ratio fit over one group of points (see EnsembleSummary::aspect_group_fits).
 struct AspectGroupFit {
   std::string group;  // what the group's points share, e.g. "contacts.mu_w=0.5"
+  std::vector<int64_t> point_ids;  // the group's points, ascending (those fitted and the rest)
   ExpFit fit{};
   bool valid = false, weighted = false;
   int64_t points_without_error = 0;
