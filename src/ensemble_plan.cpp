@@ -375,9 +375,9 @@ class Expander {
     PointDocument doc;
     doc.ensemble = YAML::Load(e_.text);  // both texts parsed once already
     doc.root = e_.inline_scene ? locate(doc.ensemble, {"scene"}) : YAML::Load(e_.base_text);
-    detail::Sources sources{e_.base_file, "scene", {}, context};
+    detail::Sources sources{e_.base_file, "scene", {}, context, base_text()};
     const auto apply = [&](const Setting& s, const YAML::Node& value) {
-      const Substitution where{s.key, e_.source, s.line, s.key_line};
+      const Substitution where{s.key, e_.source, s.line, s.key_line, e_.text};
       detail::set_scene_value(doc.root, where, value);
       sources.substitutions.push_back(where);
     };
@@ -413,12 +413,16 @@ class Expander {
   // seed's substitution is already among the point's). `context` goes into every error raised.
   Scene scene(PointDocument& doc, std::optional<uint64_t> seed, const std::string& context) const {
     if (seed)
-      detail::set_scene_value(doc.root, {"protocol.seed", e_.source, e_.seeds_line, e_.seeds_line},
+      detail::set_scene_value(doc.root, {"protocol.seed", e_.source, e_.seeds_line, e_.seeds_line, e_.text},
                               YAML::Node(*seed));
-    return detail::parse_scene_node(doc.root, {e_.base_file, "scene", doc.substitutions, context});
+    return detail::parse_scene_node(doc.root,
+                                    {e_.base_file, "scene", doc.substitutions, context, base_text()});
   }
 
  private:
+  // The text the base scene's nodes were parsed from.
+  [[nodiscard]] std::string_view base_text() const { return e_.inline_scene ? e_.text : e_.base_text; }
+
   const Expansion& e_;
 };
 
@@ -437,7 +441,7 @@ std::string fingerprint_of(const EnsemblePlan& plan) {
 EnsemblePlan parse_ensemble_text(const std::string& text, const std::string& source_name,
                                  const std::string& base_dir) {
   const YAML::Node doc = detail::load_yaml(text, source_name);
-  const Reader r({source_name, "ensemble", {}, ""});
+  const Reader r({source_name, "ensemble", {}, "", text});
   const Item root{"", YAML::Node(), doc};
   // Checked before the keys: a scene file given as an ensemble would otherwise be reported as
   // a list of unknown keys.

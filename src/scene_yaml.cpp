@@ -720,7 +720,7 @@ void set_scene_value(YAML::Node& root, const Substitution& where, const YAML::No
 
 Scene parse_scene_text(const std::string& yaml_text, const std::string& source_name) {
   return detail::parse_scene_node(detail::load_yaml(yaml_text, source_name),
-                                  {source_name, "scene", {}, ""});
+                                  {source_name, "scene", {}, "", yaml_text});
 }
 
 Scene load_scene_file(const std::string& path) {

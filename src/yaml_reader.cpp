@@ -328,6 +328,44 @@ static int mark_line(const YAML::Node& node) {
   return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
 }
 
+// The 1-based line of `node` in `text`, 0 if it has no position. yaml-cpp places an empty value
+// (a `-` or a `key:` with nothing after it) at the token that follows it, which may be lines
+// further on, or past the end of the file; such a value is on the last line before that token
+// that holds more than a comment. An explicit null (~, null) is placed at itself, and an empty
+// flow entry (`[1,` then `, 3]` on the next line) at the `,` or bracket that ends it.
+static int value_line(const YAML::Node& node, std::string_view text) {
+  const int marked = mark_line(node);
+  if (marked == 0 || !node.IsNull() || text.empty()) return marked;
+  std::vector<size_t> starts{0};  // of each line
+  for (size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '\n') starts.push_back(i + 1);
+  const auto line_text = [&](size_t line) {  // 0-based, without its newline
+    const size_t end = line + 1 < starts.size() ? starts[line + 1] - 1 : text.size();
+    return text.substr(starts[line], end - starts[line]);
+  };
+  const auto first_non_blank = [](std::string_view line) { return line.find_first_not_of(" \t\r"); };
+  size_t line = static_cast<size_t>(marked - 1);
+  if (line < starts.size()) {
+    // Blanks are one byte a column, so the token's column is its offset past the indentation.
+    const std::string_view here = line_text(line);
+    const size_t token = first_non_blank(here);
+    const size_t column = static_cast<size_t>(std::max(0, node.Mark().column));
+    if (token != std::string_view::npos && token == column) {
+      const std::string_view word = here.substr(token, here.find_first_of(" \t\r,]}#", token) - token);
+      if (word.empty() || word == "~" || word == "null" || word == "Null" || word == "NULL" ||
+          word.find_first_of("&!") == 0)
+        return marked;
+    }
+    if (token != std::string_view::npos && token < column && here[token] != '#') return marked;
+  }
+  for (line = std::min(line, starts.size()) ; line-- > 0;) {
+    const std::string_view before = line_text(line);
+    const size_t token = first_non_blank(before);
+    if (token != std::string_view::npos && before[token] != '#') return static_cast<int>(line) + 1;
+  }
+  return marked;
+}
+
 const Substitution* Reader::origin(const Item& at) const {
   const Substitution* s = substitution(at.path);
   if (s && s->path == at.path) return s;
@@ -351,11 +389,11 @@ int Reader::line(const Item& at) const {
   // value's position counts, or the substitution's when the value was computed.
   const Substitution* s = origin(at);
   if (s && s->path == at.path) {
-    const int line = mark_line(at.value);
+    const int line = value_line(at.value, s->text);
     return line > 0 ? line : s->line;
   }
   if (const int line = mark_line(at.key); line > 0) return line;
-  if (const int line = mark_line(at.value); line > 0) return line;
+  if (const int line = value_line(at.value, s ? s->text : sources_.text); line > 0) return line;
   // A mapping created on the way down to a substitution: what went wrong there is the key
   // that goes too deep.
   return s ? s->key_line : 0;

@@ -27,6 +27,7 @@ struct Substitution {
   std::string file;
   int line = 0;
   int key_line = 0;
+  std::string_view text;  // the text of `file`, which outlives the reading (see Sources::text)
 };
 
 // Where the nodes of one document came from.
@@ -35,6 +36,9 @@ struct Sources {
   std::string root_label;                   // KEY of errors about the document as a whole
   std::vector<Substitution> substitutions;  // the deepest matching path wins
   std::string context;                      // appended to every reason (the run being expanded)
+  // The text of `file` as parsed, kept by the caller while the document is read: an empty
+  // value's line is found in it (yaml-cpp places one at the token after it).
+  std::string_view text;
 };
 
 // One value with the key path that names it and the nodes that locate it in the file.

@@ -326,6 +326,28 @@ TEST(EnsemblePlan, InvalidSweptValueNamesTheEnsembleFileLineAndKey) {
             "ens.yaml:2: contacts.eps: must be in [0, 1], got 1.5 (run 0: contacts.eps=1.5, base seed)");
 }
 
+// yaml-cpp places an empty value at the token after it, which may be lines on or past the end
+// of the file; the message names the line of the `-` or `key:` that has nothing after it.
+TEST(EnsemblePlan, AnEmptyValueIsReportedOnItsOwnLine) {
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - key: contacts.eps\n    values:\n      - 0.5\n      -\n\n"
+                             "      # a comment line between\n      - 0.7\n"),
+            "ens.yaml:9: contacts.eps: must be a number, got nothing (run 1: contacts.eps=~, base seed)");
+  // The last element, at the end of the file.
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - key: contacts.eps\n    values:\n      - 0.5\n      -\n"),
+            "ens.yaml:9: contacts.eps: must be a number, got nothing (run 1: contacts.eps=~, base seed)");
+  // A setting with nothing after its key, before the next key and at the end.
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps:\nseeds: [3]\n"),
+            "ens.yaml:6: contacts.eps: must be a number, got nothing (run 0: seed=3)");
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps:\n"),
+            "ens.yaml:6: contacts.eps: must be a number, got nothing (run 0: base seed)");
+  // An explicit null is where it is written, also alone on the line after its `-`.
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - key: contacts.eps\n    values:\n      - 0.5\n      -\n        ~\n"),
+            "ens.yaml:10: contacts.eps: must be a number, got nothing (run 1: contacts.eps=~, base seed)");
+  // An empty flow entry is at the comma that ends it.
+  EXPECT_EQ(error_of(kTiny + "seeds: [1,\n   ,\n   3]\n"),
+            "ens.yaml:6: seeds[1]: must be a non-negative integer, got nothing");
+}
+
 TEST(EnsemblePlan, MisspelledSweepKeyIsReportedAtTheSweep) {
   EXPECT_EQ(error_of(kTiny + "sweep:\n  - {key: contacts.mu_ww, values: [1]}\n"),
             "ens.yaml:6: contacts.mu_ww: unknown key, did you mean 'mu_w'? (run 0: "

@@ -489,6 +489,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.yaml:1: contacts.eps: must be a number, got 'abc'"},
         BadInput{"NumberMissing", "contacts:\n  eps:\n  mu: 0.5\n",
                  "bad.yaml:2: contacts.eps: must be a number, got nothing"},
+        // A list element with nothing after its `-` is on that line, not the next element's.
+        BadInput{"ListElementMissing",
+                 "walls:\n  left:\n    segments:\n      -\n      - {from: 0, mu_w: 1}\n",
+                 "bad.yaml:4: walls.left.segments[0]: missing key 'from' (or from_d, from_h0)"},
         BadInput{"NotFinite", "gravity: .inf\n", "bad.yaml:1: gravity: must be a finite number, got '.inf'"},
         BadInput{"NotAnInteger", "particles: {count: 2.5}\n",
                  "bad.yaml:1: particles.count: must be an integer, got '2.5'"},
