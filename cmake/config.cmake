@@ -15,9 +15,10 @@ target_link_libraries(fallens_config PUBLIC fallens_engine PRIVATE yaml-cpp fall
 # The version is part of an ensemble's fingerprint (EnsemblePlan::fingerprint).
 target_compile_definitions(fallens_config PRIVATE FALLENS_VERSION="${PROJECT_VERSION}")
 
+# yaml-cpp too: its own number decoding is the oracle of the scene's.
 fallens_add_test(test_scene_yaml
   SOURCES ${_fallens_config_root}/tests/test_scene_yaml.cpp
-  LIBS fallens_config LABELS unit)
+  LIBS fallens_config yaml-cpp LABELS unit)
 fallens_add_test(test_ensemble_plan
   SOURCES ${_fallens_config_root}/tests/test_ensemble_plan.cpp
   LIBS fallens_config LABELS unit)

@@ -212,7 +212,7 @@ void add_segments(const Reader& r, const Item& list, const ContactCoefficients& 
     if (!to) r.fail(e, missing_length("to", true));
     const double lo = from->metres(w.scale), hi = to->metres(w.scale);
     r.require(*to->item, hi > lo,
-              "must be above " + from->item->key.Scalar() + " = " + detail::shown(from->item->value.Scalar()));
+              [&] { return "must be above " + from->item->key.Scalar() + " = " + detail::shown(from->item->value.Scalar()); });
     require_on_wall(r, e, lo, hi, w);
     bands.push_back({lo, hi, read_coefficients(f, base, "eps_w", "mu_w", "beta0w")});
   }
@@ -293,12 +293,13 @@ std::vector<double> read_times(const Reader& r, const Fields& f, std::string_vie
   std::vector<double> times;
   for (const auto& e : elements) {
     const double t = r.number(e);
-    r.require(e, t >= -p.t_relax && t <= p.t_end,
-              "must be within [-t_relax, t_end] = [" + detail::format_number(-p.t_relax) + ", " +
-                  detail::format_number(p.t_end) + "] s");
+    r.require(e, t >= -p.t_relax && t <= p.t_end, [&] {
+      return "must be within [-t_relax, t_end] = [" + detail::format_number(-p.t_relax) + ", " +
+             detail::format_number(p.t_end) + "] s";
+    });
     if (!times.empty())
       r.require(e, t > times.back(),
-                "must be later than the time before it, " + detail::format_number(times.back()));
+                [&] { return "must be later than the time before it, " + detail::format_number(times.back()); });
     times.push_back(t);
   }
   return times;
@@ -414,10 +415,12 @@ MeasurementSpec read_measure(const Reader& r, const Item& item, const ProtocolSp
 // memory and write: 8e8 bytes, and the run copies its results once more on their way to the file.
 constexpr double kMaxStoredValues = 1e8;
 
-// What one measurement would store, and the key to name when that is too much.
+// What one measurement would store, and the keys to name when that is too much: the first of
+// `blame` the document gives. They are looked up only then, since looking costs more than the
+// rest of a scene's validation (each run of an ensemble is validated).
 struct StoredSize {
   double values;
-  Item at;
+  std::vector<std::string> blame;
   std::string_view what, advice;
 };
 
@@ -434,8 +437,8 @@ std::optional<Item> entry_at(const Reader& r, const Item& map, std::string_view 
 
 // The first of `paths` the document gives: the key that makes a measurement large, or, when
 // only defaults do, the measurement itself. The last path, `measure`, is always there.
-Item blamed(const Reader& r, const Item& root, std::initializer_list<std::string_view> paths) {
-  for (const auto path : paths)
+Item blamed(const Reader& r, const Item& root, std::span<const std::string> paths) {
+  for (const auto& path : paths)
     if (auto at = entry_at(r, root, path)) return *at;
   return Item{"measure", YAML::Node(), YAML::Node()};  // not reached: measure is given
 }
@@ -444,7 +447,7 @@ Item blamed(const Reader& r, const Item& root, std::initializer_list<std::string
 // intervals of series_dt covering [0, t_end).
 double regular_samples(double t_end, double dt) { return std::floor(t_end / dt) + 1.0; }
 
-std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Scene& s) {
+std::vector<StoredSize> stored_sizes(const Scene& s) {
   const MeasurementSpec& m = s.measure;
   const double t_end = s.protocol.t_end;
   std::vector<StoredSize> out;
@@ -458,22 +461,20 @@ std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Sc
     // pile), else fine sampling in time, else fine segments. The file may leave the culprit at
     // its default; then the first key it gives, in one order for all three culprits, is named.
     const WallSpan span = wall_span(s);
-    const std::string_view culprit = -span.lo > span.hi    ? "protocol.t_end"
-                                     : samples >= segments ? "measure.pressure.series_dt"
-                                                           : "measure.pressure.segment_layers";
-    const std::optional<Item> given = entry_at(r, root, culprit);
+    const char* culprit = -span.lo > span.hi    ? "protocol.t_end"
+                          : samples >= segments ? "measure.pressure.series_dt"
+                                                : "measure.pressure.segment_layers";
     out.push_back({values,
-                   given ? *given
-                         : blamed(r, root, {"measure.pressure.series_dt", "protocol.t_end",
-                                            "measure.pressure.segment_layers", "measure.pressure", "measure"}),
+                   {culprit, "measure.pressure.series_dt", "protocol.t_end", "measure.pressure.segment_layers",
+                    "measure.pressure", "measure"},
                    "the wall-pressure series", "raise series_dt or segment_layers, or shorten protocol.t_end"});
   }
   if (m.packing.enabled) {
     const WallSpan span = wall_span(s);  // where the particles can be, up to the flyers
     const double bins = (span.hi - span.lo) / (m.packing.bin_height * s.particles.diameter) + 2.0;
     out.push_back({static_cast<double>(m.packing.times.size()) * bins,
-                   blamed(r, root, {"measure.packing.bin_height", "measure.packing.bin_height_d",
-                                    "measure.packing.times", "measure.packing", "measure"}),
+                   {"measure.packing.bin_height", "measure.packing.bin_height_d", "measure.packing.times",
+                    "measure.packing", "measure"},
                    "the packing profiles", "raise bin_height or list fewer times"});
   }
   // Five columns each (t, h_top, h_bottom, h_cm, v_cm; t and four energies); a block analysis
@@ -483,7 +484,7 @@ std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Sc
     if (!enabled) return;
     const std::string entry = "measure." + std::string(name);
     out.push_back({columns * regular_samples(t_end, dt),
-                   blamed(r, root, {entry + ".dt", "protocol.t_end", entry, "measure"}), what,
+                   {entry + ".dt", "protocol.t_end", entry, "measure"}, what,
                    "raise dt or shorten protocol.t_end"});
   };
   series(m.top.enabled, m.top.dt, 5.0, "top", "the top-of-pile series");
@@ -491,8 +492,8 @@ std::vector<StoredSize> stored_sizes(const Reader& r, const Item& root, const Sc
   series(m.cracks.enabled, m.cracks.dt, 4.0, "cracks", "the block analyses");
   if (m.snapshots.enabled)  // position and velocity (2 each) and spin per particle
     out.push_back({5.0 * static_cast<double>(s.particles.count) * static_cast<double>(m.snapshots.times.size()),
-                   blamed(r, root, {"measure.snapshots.times", "particles.count", "particles.layers",
-                                    "measure.snapshots", "measure"}),
+                   {"measure.snapshots.times", "particles.count", "particles.layers", "measure.snapshots",
+                    "measure"},
                    "the snapshots", "list fewer times, or take fewer particles"});
   return out;
 }
@@ -510,7 +511,7 @@ std::string values_text(double values) {
 // Refuses, before any run, a scene whose measurements would exhaust memory (a sampling step of
 // 1e-15 s is a typo, not an experiment), naming the key of the largest one.
 void require_storable(const Reader& r, const Item& root, const Scene& s) {
-  const std::vector<StoredSize> sizes = stored_sizes(r, root, s);
+  const std::vector<StoredSize> sizes = stored_sizes(s);
   double total = 0.0;
   const StoredSize* largest = nullptr;
   for (const auto& size : sizes) {
@@ -519,10 +520,11 @@ void require_storable(const Reader& r, const Item& root, const Scene& s) {
   }
   if (total <= kMaxStoredValues) return;  // also when nothing is measured; NaN fails
   const std::string limit = " (limit " + detail::format_number(kMaxStoredValues) + "); ";
+  const Item at = blamed(r, root, largest->blame);
   if (!(largest->values <= kMaxStoredValues))
-    r.fail(largest->at, std::string(largest->what) + " would hold " + values_text(largest->values) +
+    r.fail(at, std::string(largest->what) + " would hold " + values_text(largest->values) +
                             " values" + limit + std::string(largest->advice));
-  r.fail(largest->at, "the measurements would hold " + values_text(total) + " values in all" + limit +
+  r.fail(at, "the measurements would hold " + values_text(total) + " values in all" + limit +
                           "the most, " + values_text(largest->values) + ", in " + std::string(largest->what) +
                           ": " + std::string(largest->advice));
 }

@@ -472,13 +472,13 @@ std::vector<Item> Reader::checked_entries(const Item& map,
     if (!it->first.IsScalar())
       fail({map.path, it->first, it->first}, "keys must be plain names, got " + describe(it->first));
     const std::string& name = it->first.Scalar();
-    const Item item{child_path(map.path, name), it->first, it->second};
+    Item item{child_path(map.path, name), it->first, it->second};
     if (allowed && std::find(allowed->begin(), allowed->end(), name) == allowed->end())
       fail(item, key_line(item), unknown_key_reason(name, *allowed));
     for (const auto& earlier : out)
       if (earlier.key.Scalar() == name)
         fail(item, "duplicate key (first given on line " + std::to_string(line(earlier)) + ")");
-    out.push_back(item);
+    out.push_back(std::move(item));
   }
   return out;
 }
@@ -486,6 +486,7 @@ std::vector<Item> Reader::checked_entries(const Item& map,
 std::vector<Item> Reader::elements(const Item& list) const {
   if (!list.value.IsSequence()) fail(list, "must be a list, got " + describe(list.value));
   std::vector<Item> out;
+  out.reserve(list.value.size());
   for (size_t k = 0; k < list.value.size(); ++k)
     out.push_back({element_path(list.path, k), YAML::Node(), list.value[k]});
   return out;
@@ -515,9 +516,22 @@ static bool in_range(double v, Range range) {
   return true;
 }
 
+// yaml-cpp reads each number through a std::stringstream, which cost a quarter of a scene's
+// validation, and every run of an ensemble is validated. Text of digits, signs, points and
+// exponents that std::from_chars reads whole is read by it: both round correctly, so the double
+// is the same. All else (+1, .inf, 1e400, 0x10, spaces) is left to yaml-cpp, as before.
+static bool decode_double(const YAML::Node& node, double& v) {
+  const std::string& text = node.Scalar();
+  if (!text.empty() && text.find_first_not_of("0123456789.eE-") == std::string::npos) {
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (error == std::errc() && end == text.data() + text.size()) return true;
+  }
+  return YAML::convert<double>::decode(node, v);
+}
+
 double Reader::number(const Item& at, Range range) const {
   double v = 0.0;
-  if (!at.value.IsScalar() || !YAML::convert<double>::decode(at.value, v))
+  if (!at.value.IsScalar() || !decode_double(at.value, v))
     fail(at, "must be a number, got " + describe(at.value));
   // yaml-cpp reads .inf and .nan; no physical quantity here may be either.
   if (!std::isfinite(v)) fail(at, "must be a finite number, got " + describe(at.value));

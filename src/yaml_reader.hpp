@@ -4,6 +4,7 @@
 // ConfigError that names the file, the 1-based line and the dotted key path of the value.
 #include <yaml-cpp/yaml.h>
 
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -60,6 +61,12 @@ class Reader {
   [[noreturn]] void fail(const Item& at, const std::string& reason) const;
   // Fails with "REQUIREMENT, got TEXT" (TEXT as written in the file) unless `ok`.
   void require(const Item& at, bool ok, std::string_view requirement) const;
+  // The same, with the requirement's text made only if it fails: for checks in a loop over a
+  // list, where making the message would cost more than the check (the times of a measure).
+  template <std::invocable Requirement>
+  void require(const Item& at, bool ok, Requirement&& requirement) const {
+    if (!ok) require(at, false, std::string_view(std::string(requirement())));
+  }
   [[nodiscard]] int line(const Item& at) const;
 
   // The entries of a mapping (null counts as empty) once unknown and duplicate keys are ruled out.

@@ -1,8 +1,12 @@
 #include "fallens/scene_yaml.hpp"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -127,6 +131,47 @@ TEST(SceneYaml, DuranFileHasThePaperValues) {
   // "about 80 layers" (81 rows, the last one holding 2) and S0 ~ 3.5 (Fig. 3b).
   EXPECT_EQ(lattice_layers(s.width, d, 1.01, s.particles.count), 81);
   EXPECT_NEAR(initial_aspect_ratio(s), 3.5, 0.05);
+}
+
+// Numbers are read by std::from_chars where it reads the whole text, and by yaml-cpp
+// otherwise: every text must read as yaml-cpp alone reads it, to the bit, or be refused as it
+// refuses it (the oracle here is yaml-cpp's own decode).
+TEST(SceneYaml, NumbersReadAsYamlCppReadsThem) {
+  std::vector<std::string> texts = {
+      "0", "-0", "1", "9.81", "010", "0005", "00.5", "0x10", "0X1A", "0b101", "0o17", "1e3", "1E3",
+      "1e+3", "1e-3", "1e03", ".5", "5.", "-.5", "+1", "+.5", "-", ".", "e3", "1e", "1.5e", "1e3.5",
+      "1..2", "--1", "1-", "1e-", "1,5", "1_000", " 1", "1 ", "1\t", "", "inf", "INF", "nan", ".inf",
+      ".Inf", "-.inf", ".nan", ".NaN", "infinity", "1e400", "-1e400", "1e-400", "-1e-400",
+      "4.9e-324", "2.4703282292062327e-324", "2.4703282292062328e-324", "1e-310",
+      "2.2250738585072011e-308", "2.2250738585072014e-308", "0.30000000000000004", "0.1", "1e4",
+      "10000.000000000002", "9999.999999999998", "123456789012345678901234567890e-26",
+      "0.000000000000000000000000000001", "1.7976931348623157e308", "1.7976931348623159e308",
+      "4.35e-2", "-2.5e-3", "3.14159265358979323846264338327950288"};
+  uint64_t x = 88172645463325252ull;  // xorshift64: digits of every length and exponent
+  for (int k = 0; k < 2000; ++k) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    const double v = std::ldexp(double(x >> 11) / 9007199254740992.0, int(x % 60) - 50) * 1e4;
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.*g", int(1 + x % 17), v);
+    texts.emplace_back(buf);
+  }
+  for (const std::string& text : texts) {
+    SCOPED_TRACE("gravity: '" + text + "'");
+    double expected = 0.0;
+    const bool readable = YAML::convert<double>::decode(YAML::Node(text), expected);
+    const std::string error = error_of("gravity: '" + text + "'\n");
+    if (!readable) {
+      EXPECT_EQ(error, "bad.yaml:1: gravity: must be a number, got '" + text + "'");
+    } else if (!std::isfinite(expected)) {
+      EXPECT_EQ(error, "bad.yaml:1: gravity: must be a finite number, got '" + text + "'");
+    } else if (expected >= 0.0 && expected <= 1e4) {
+      ASSERT_EQ(error, "no error");
+      const double read = parse_scene_text("gravity: '" + text + "'\n", "n.yaml").gravity;
+      EXPECT_EQ(std::bit_cast<uint64_t>(read), std::bit_cast<uint64_t>(expected)) << read << " " << expected;
+    } else {
+      EXPECT_NE(error.find("bad.yaml:1: gravity: must be "), std::string::npos) << error;
+    }
+  }
 }
 
 TEST(SceneYaml, AbsentKeysKeepThePaperValues) {
