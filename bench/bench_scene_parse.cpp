@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <unistd.h>
@@ -73,10 +74,16 @@ int main(int argc, char** argv) {
     std::ofstream(ensemble) << "name: parse-bench\nscene_file: "
                             << std::filesystem::absolute(paper_path).string() << "\nseeds: {count: " << seeds
                             << "}\n";
+    struct Removed {  // the temporary file goes however the plans end
+      std::string path;
+      ~Removed() {
+        std::error_code ignored;
+        std::filesystem::remove(path, ignored);
+      }
+    } removed{ensemble};
     std::vector<double> plan_us;
     for (int k = 0; k < repeat; ++k)
       plan_us.push_back(1e6 / double(seeds) * seconds([&] { (void)load_ensemble_file(ensemble); }));
-    std::filesystem::remove(ensemble);
 
     std::printf("parse.paper_us %.1f us\n", parse_us(paper, repeat, 2000));
     std::printf("parse.tiny_us %.1f us\n", parse_us(tiny_scene, repeat, 2000));

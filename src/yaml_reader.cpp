@@ -328,42 +328,70 @@ static int mark_line(const YAML::Node& node) {
   return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
 }
 
+// The last byte of `line` that is neither blank nor in a comment (a '#' at its start or after a
+// blank, outside quotes), or npos.
+static size_t last_significant(std::string_view line) {
+  size_t end = line.size();
+  char quote = 0;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '\'' || c == '"') {
+      quote = c;
+    } else if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+      end = i;
+      break;
+    }
+  }
+  return line.substr(0, end).find_last_not_of(" \t\r");
+}
+
+static bool is_explicit_null(std::string_view word) {
+  return word == "~" || word == "null" || word == "Null" || word == "NULL";
+}
+
 // The 1-based line of `node` in `text`, 0 if it has no position. yaml-cpp places an empty value
 // (a `-` or a `key:` with nothing after it) at the token that follows it, which may be lines
-// further on, or past the end of the file; such a value is on the last line before that token
-// that holds more than a comment. An explicit null (~, null) is placed at itself, and an empty
-// flow entry (`[1,` then `, 3]` on the next line) at the `,` or bracket that ends it.
+// further on, or at the end of the text; such a value is on the line of the last thing written
+// before that token, comments aside. An explicit null (~, null, or a lone &anchor or !tag) is
+// placed at itself, and an empty flow entry (`[1,` then `, 3]` on the next line) at the `,` or
+// bracket that ends it.
 static int value_line(const YAML::Node& node, std::string_view text) {
   const int marked = mark_line(node);
-  if (marked == 0 || !node.IsNull() || text.empty()) return marked;
-  std::vector<size_t> starts{0};  // of each line
-  for (size_t i = 0; i < text.size(); ++i)
-    if (text[i] == '\n') starts.push_back(i + 1);
-  const auto line_text = [&](size_t line) {  // 0-based, without its newline
-    const size_t end = line + 1 < starts.size() ? starts[line + 1] - 1 : text.size();
-    return text.substr(starts[line], end - starts[line]);
-  };
-  const auto first_non_blank = [](std::string_view line) { return line.find_first_not_of(" \t\r"); };
-  size_t line = static_cast<size_t>(marked - 1);
-  if (line < starts.size()) {
-    // Blanks are one byte a column, so the token's column is its offset past the indentation.
-    const std::string_view here = line_text(line);
-    const size_t token = first_non_blank(here);
-    const size_t column = static_cast<size_t>(std::max(0, node.Mark().column));
-    if (token != std::string_view::npos && token == column) {
-      const std::string_view word = here.substr(token, here.find_first_of(" \t\r,]}#", token) - token);
-      if (word.empty() || word == "~" || word == "null" || word == "Null" || word == "NULL" ||
-          word.find_first_of("&!") == 0)
+  if (marked == 0 || !node.IsNull() || text.empty() || node.Mark().pos < 0) return marked;
+  // Marks count bytes from after a byte-order mark.
+  const size_t bom = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
+  const size_t at = std::min(text.size(), static_cast<size_t>(node.Mark().pos) + bom);
+  const size_t line_start = at == 0 ? 0 : text.rfind('\n', at - 1) + 1;  // npos + 1 == 0
+  if (at < text.size()) {
+    const std::string_view rest = text.substr(at, text.find('\n', at) - at);
+    const size_t word_end = std::min(rest.size(), rest.find_first_of(" \t\r,[]{}#"));
+    const std::string_view word = rest.substr(0, word_end);
+    if (is_explicit_null(word)) return marked;
+    if (word.starts_with('&') || word.starts_with('!')) {
+      const size_t next = std::min(rest.size(), rest.find_first_not_of(" \t\r", word_end));
+      const std::string_view after = rest.substr(next);
+      if (after.empty() || after.starts_with('#') ||
+          is_explicit_null(after.substr(0, after.find_first_of(" \t\r#"))))
         return marked;
     }
-    if (token != std::string_view::npos && token < column && here[token] != '#') return marked;
   }
-  for (line = std::min(line, starts.size()) ; line-- > 0;) {
-    const std::string_view before = line_text(line);
-    const size_t token = first_non_blank(before);
-    if (token != std::string_view::npos && before[token] != '#') return static_cast<int>(line) + 1;
+  // The last thing written before the mark: on its own line, then on the lines above.
+  size_t from = line_start;
+  std::string_view segment = text.substr(line_start, at - line_start);
+  for (;;) {
+    if (const size_t last = last_significant(segment); last != std::string_view::npos) {
+      const char before = segment[last];
+      const bool flow_entry = at < text.size() && std::string_view(",]}").find(text[at]) != std::string_view::npos;
+      if (flow_entry && (before == ',' || before == '[' || before == '{')) return marked;
+      return static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(from + last), '\n')) + 1;
+    }
+    if (from == 0) return marked;
+    const size_t end = from - 1;  // the newline before this line
+    from = end == 0 ? 0 : text.rfind('\n', end - 1) + 1;
+    segment = text.substr(from, end - from);
   }
-  return marked;
 }
 
 const Substitution* Reader::origin(const Item& at) const {

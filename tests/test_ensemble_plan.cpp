@@ -346,6 +346,22 @@ TEST(EnsemblePlan, AnEmptyValueIsReportedOnItsOwnLine) {
   // An empty flow entry is at the comma that ends it.
   EXPECT_EQ(error_of(kTiny + "seeds: [1,\n   ,\n   3]\n"),
             "ens.yaml:6: seeds[1]: must be a non-negative integer, got nothing");
+  // Found by review: without a final newline yaml-cpp marks the end of the text at column 0 of
+  // the last line; a comment there is no value; an anchored or tagged key after an empty value
+  // is the next key's; an empty value in a flow mapping that spans lines is at its key.
+  const std::string empty_eps = "ens.yaml:6: contacts.eps: must be a number, got nothing (run 0: base seed)";
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps:"), empty_eps);
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps: # a comment"), empty_eps);
+  EXPECT_EQ(error_of(kTiny + "seeds:\n- 1\n-"), "ens.yaml:7: seeds[1]: must be a non-negative integer, got nothing");
+  EXPECT_EQ(error_of(kTiny + "seeds:\n  - 1\n  -\n# a comment"),
+            "ens.yaml:7: seeds[1]: must be a non-negative integer, got nothing");
+  EXPECT_EQ(error_of(kTiny + "seeds:\r\n  - 1\r\n  -\r\n# a comment\r\n"),
+            "ens.yaml:7: seeds[1]: must be a non-negative integer, got nothing");
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps:\n  &k contacts.mu: 1\n"), empty_eps);
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.eps:\n  !!str contacts.mu: 1\n"), empty_eps);
+  EXPECT_EQ(error_of(kTiny + "set: {contacts.mu: 0.3,\n      contacts.eps:\n     }\n"), empty_eps);
+  EXPECT_EQ(error_of(kTiny + "set: {contacts.eps:\n      , contacts.mu: 0.3}\n"),
+            "ens.yaml:5: contacts.eps: must be a number, got nothing (run 0: base seed)");
 }
 
 TEST(EnsemblePlan, MisspelledSweepKeyIsReportedAtTheSweep) {
