@@ -328,18 +328,22 @@ static int mark_line(const YAML::Node& node) {
   return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
 }
 
-// The last byte of `line` that is neither blank nor in a comment (a '#' at its start or after a
-// blank, outside quotes), or npos.
+// The last byte of `line` that is neither blank nor in a comment, or npos. A comment starts at
+// a '#' at the line's start or after a blank or a flow indicator (yaml-cpp takes `,#` as one),
+// outside quotes; a quote opens a quoted scalar only where a scalar can start, so the
+// apostrophe of a plain `it's` opens none.
 static size_t last_significant(std::string_view line) {
   size_t end = line.size();
   char quote = 0;
   for (size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
+    const bool after_separator = i == 0 || std::string_view(" \t,[]{}:-?").find(line[i - 1]) != std::string_view::npos;
     if (quote) {
-      if (c == quote) quote = 0;
-    } else if (c == '\'' || c == '"') {
+      if (quote == '"' && c == '\\') ++i;  // an escape: \" does not close the quotes
+      else if (c == quote) quote = 0;
+    } else if ((c == '\'' || c == '"') && after_separator) {
       quote = c;
-    } else if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+    } else if (c == '#' && (i == 0 || std::string_view(" \t,[]{}").find(line[i - 1]) != std::string_view::npos)) {
       end = i;
       break;
     }
@@ -366,14 +370,16 @@ static int value_line(const YAML::Node& node, std::string_view text) {
   const size_t line_start = at == 0 ? 0 : text.rfind('\n', at - 1) + 1;  // npos + 1 == 0
   if (at < text.size()) {
     const std::string_view rest = text.substr(at, text.find('\n', at) - at);
-    const size_t word_end = std::min(rest.size(), rest.find_first_of(" \t\r,[]{}#"));
+    constexpr std::string_view kWordEnd = " \t\r,[]{}#";
+    const size_t word_end = std::min(rest.size(), rest.find_first_of(kWordEnd));
     const std::string_view word = rest.substr(0, word_end);
-    if (is_explicit_null(word)) return marked;
+    // yaml-cpp marks the missing value of a `? key` at the `?` itself.
+    if (is_explicit_null(word) || word == "?") return marked;
     if (word.starts_with('&') || word.starts_with('!')) {
       const size_t next = std::min(rest.size(), rest.find_first_not_of(" \t\r", word_end));
       const std::string_view after = rest.substr(next);
-      if (after.empty() || after.starts_with('#') ||
-          is_explicit_null(after.substr(0, after.find_first_of(" \t\r#"))))
+      if (after.empty() || std::string_view("#,]}").find(after.front()) != std::string_view::npos ||
+          is_explicit_null(after.substr(0, after.find_first_of(kWordEnd))))
         return marked;
     }
   }

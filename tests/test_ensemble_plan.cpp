@@ -362,6 +362,21 @@ TEST(EnsemblePlan, AnEmptyValueIsReportedOnItsOwnLine) {
   EXPECT_EQ(error_of(kTiny + "set: {contacts.mu: 0.3,\n      contacts.eps:\n     }\n"), empty_eps);
   EXPECT_EQ(error_of(kTiny + "set: {contacts.eps:\n      , contacts.mu: 0.3}\n"),
             "ens.yaml:5: contacts.eps: must be a number, got nothing (run 0: base seed)");
+  // Found by a second review: a lone &anchor in a flow list is where it is written; an
+  // apostrophe in a plain scalar opens no quotes, so the comment after it is still one; yaml-cpp
+  // takes `,#` for a comment; a `? key` without a value is marked at its `?`.
+  EXPECT_EQ(error_of(kTiny + "seeds: [1,\n   &a, 3]\n"),
+            "ens.yaml:6: seeds[1]: must be a non-negative integer, got nothing");
+  EXPECT_EQ(error_of(kTiny + "set: {contacts.mu: 0.3,\n      contacts.eps:\n        &a}\n"),
+            "ens.yaml:7: contacts.eps: must be a number, got nothing (run 0: base seed)");
+  EXPECT_EQ(error_of(kTiny + "set: {name: it's, contacts.eps: # see [\n     }\n"),
+            "ens.yaml:5: contacts.eps: must be a number, got nothing (run 0: base seed)");
+  EXPECT_EQ(error_of(kTiny + "sweep:\n  - key: name\n    values: [it's, # c\n       , b]\n"),
+            "ens.yaml:8: name: must be a string, got nothing (run 1: name=~, base seed)");
+  EXPECT_EQ(error_of(kTiny + "seeds: [1,#c\n   , 3]\n"),
+            "ens.yaml:6: seeds[1]: must be a non-negative integer, got nothing");
+  EXPECT_EQ(error_of(kTiny + "set:\n  contacts.mu: 0.3\n  ? contacts.eps\n"),
+            "ens.yaml:7: contacts.eps: must be a number, got nothing (run 0: base seed)");
 }
 
 TEST(EnsemblePlan, MisspelledSweepKeyIsReportedAtTheSweep) {
