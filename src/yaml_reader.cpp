@@ -176,7 +176,7 @@ static std::string shown_byte(const std::string& text, int pos) {
 }
 
 // The 1-based line of byte `at`.
-static int line_at(const std::string& text, size_t at) {
+static int line_at(std::string_view text, size_t at) {
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
 }
 
@@ -391,7 +391,7 @@ static int value_line(const YAML::Node& node, std::string_view text) {
       const char before = segment[last];
       const bool flow_entry = at < text.size() && std::string_view(",]}").find(text[at]) != std::string_view::npos;
       if (flow_entry && (before == ',' || before == '[' || before == '{')) return marked;
-      return static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(from + last), '\n')) + 1;
+      return line_at(text, from + last);
     }
     if (from == 0) return marked;
     const size_t end = from - 1;  // the newline before this line
